@@ -1,0 +1,1 @@
+"""Built-in states plugin folder: files here are loaded by path through fsm_balance's registry."""

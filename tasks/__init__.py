@@ -1,0 +1,1 @@
+"""Built-in tasks plugin folder: files here are loaded by path through fsm_balance's registry."""
