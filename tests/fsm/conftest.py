@@ -109,7 +109,7 @@ class Fsm:
         init = check_init(tree.get("init"), transitions, self.library, mark=tree.mark_of("init"))
         self.ctl = LightController(dt, tasks)
         self.executor = Executor(self.library, transitions, init, step_by_step=bool(tree.get("StepByStep", False)),
-                                 configs=tree.get("configs") or {}, on_event=self.ctl.fsm_event)
+                                 on_event=self.ctl.fsm_event)
         self.ctl.register_executor(self.executor)
 
     def tick(self, n: int = 1) -> None:

@@ -1,0 +1,116 @@
+"""Load a scenario: YAML (+ ``--set`` overrides) → validated :class:`Scenario`, before any physics.
+
+Order: parse with line marks, apply ``--set dotted.path=value`` overrides, read the robot
+module and the plugin folders (``StatesPaths``, ``TasksPaths``, relative to the YAML file),
+then build every section strictly against the names they may refer to (robot surfaces,
+bodies, joints, environment surfaces, states, task types). Any error names file:line.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from fsm_balance.config.schema import ScenarioConfig
+from fsm_balance.config.strict import NameContext, build
+from fsm_balance.config.yaml_io import MarkedMap, apply_override, load_yaml
+from fsm_balance.errors import ConfigError, Mark, PluginError, TypeMismatchError
+from fsm_balance.fsm.executor import StateLibrary, Transition
+from fsm_balance.fsm.loader import build_library, check_init, parse_transitions
+from fsm_balance.plugins import Registry, load_registry
+from fsm_balance.robot.module import RobotModule, load_robot_module
+from fsm_balance.sim.config import EnvironmentConfig, environment_surfaces
+
+
+@dataclass
+class Scenario:
+    """Everything a run needs, validated."""
+
+    path: Path
+    config: ScenarioConfig
+    tree: MarkedMap
+    module: RobotModule
+    state_registry: Registry
+    task_registry: Registry
+    library: StateLibrary
+    transitions: list[Transition]
+    init: str
+    ctx: NameContext
+    overrides: list[str] = field(default_factory=list)
+
+
+def _paths(tree: MarkedMap, key_name: str, base: Path) -> list[Path]:
+    raw = tree.get(key_name) or []
+    if isinstance(raw, str):
+        raw = [raw]
+    if not isinstance(raw, list) or not all(isinstance(p, str) for p in raw):
+        raise TypeMismatchError("expected a list of folder paths", mark=tree.mark_of(key_name), path=key_name)
+    out = []
+    for p in raw:
+        folder = Path(p).expanduser()
+        folder = folder if folder.is_absolute() else (base / folder)
+        if not folder.is_dir():
+            raise ConfigError(f"folder does not exist: {folder}", mark=tree.mark_of(key_name), path=key_name)
+        out.append(folder)
+    return out
+
+
+def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
+    """Parse, override, validate. Raises a :class:`~fsm_balance.errors.ConfigError` subclass."""
+    yaml_path = Path(path)
+    tree = load_yaml(yaml_path)
+    if not isinstance(tree, MarkedMap):
+        raise TypeMismatchError("a scenario file is a mapping", mark=Mark(str(yaml_path), 1))
+    overrides = list(overrides)
+    for assignment in overrides:
+        apply_override(tree, assignment)
+    base = yaml_path.parent.resolve()
+
+    robot_name = tree.get("robot", "jvrc1")
+    if not isinstance(robot_name, str):
+        raise TypeMismatchError("expected a robot module name or folder", mark=tree.mark_of("robot"), path="robot")
+    robot_ref = robot_name if "/" not in robot_name else str((base / robot_name).resolve())
+    module = load_robot_module(robot_ref, mark=tree.mark_of("robot"))
+
+    env_raw = tree.get("environment")
+    env_cfg = build(EnvironmentConfig, env_raw, mark=tree.mark_of("environment"), path="environment", ctx=module.names())
+    env_surfaces = environment_surfaces(env_cfg)
+
+    try:
+        state_registry = load_registry("states", "STATES", _paths(tree, "StatesPaths", base))
+        task_registry = load_registry("tasks", "TASKS", _paths(tree, "TasksPaths", base))
+    except PluginError as exc:
+        raise ConfigError(str(exc), mark=tree.mark_of("StatesPaths")) from None
+
+    ctx = module.names().with_names(env_surface=sorted(env_surfaces))
+    ctx.services["tasks"] = task_registry
+    ctx.services["module"] = module
+    ctx.services["env_surfaces"] = env_surfaces
+    config = build(ScenarioConfig, tree, mark=tree.mark, path="", ctx=ctx)
+
+    states_raw = tree.get("states")
+    configs_raw = tree.get("configs")
+    for k, v in (("states", states_raw), ("configs", configs_raw)):
+        if v is not None and not isinstance(v, MarkedMap):
+            raise TypeMismatchError("expected a mapping of state name -> configuration", mark=tree.mark_of(k), path=k)
+    library = build_library(states_raw, configs_raw, state_registry, ctx)
+    transitions = parse_transitions(tree.get("transitions"), library, mark=tree.mark_of("transitions"))
+    init = check_init(tree.get("init"), transitions, library, mark=tree.mark_of("init") if "init" in tree else tree.mark)
+    return Scenario(yaml_path, config, tree, module, state_registry, task_registry, library, transitions, init, library.ctx, overrides)
+
+
+def describe(scenario: Scenario) -> dict[str, Any]:
+    """A short account of a loaded scenario (for ``fsm-balance check``)."""
+    return {
+        "file": str(scenario.path),
+        "robot": scenario.module.name,
+        "states": sorted(scenario.library.defs),
+        "init": scenario.init,
+        "transitions": [[t.source, t.output, t.target, t.type] for t in scenario.transitions],
+        "state_types": scenario.state_registry.names(),
+        "task_types": scenario.task_registry.names(),
+        "control_mode": scenario.config.simulation.control_mode,
+        "backend": scenario.config.solver.backend,
+    }

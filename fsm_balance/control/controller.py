@@ -1,0 +1,254 @@
+"""The controller: one tick = observe → FSM → QP → command → physics → record.
+
+This is the FSM host states see as ``ctl`` (DESIGN.md). Two robot models are kept, as in
+mc_rtc: ``robot`` is the QP's control robot and ``real`` the observed one. In position mode
+the control robot is integrated from the QP's accelerations (open loop, thesis fig. 3.7) and
+its joint positions/velocities are the servo references; in torque mode the QP runs on the
+observed state and the command is inverse dynamics plus the passivity term (eq. 3.21).
+
+The panel never calls into the tick: it posts commands with :meth:`Controller.post`, which the
+next tick drains first, so user actions are ordered and logged like scripted ones.
+"""
+
+from __future__ import annotations
+
+import logging
+import queue
+import time as _time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from fsm_balance.config.loader import Scenario
+from fsm_balance.config.strict import NameContext, build
+from fsm_balance.config.yaml_io import MarkedMap
+from fsm_balance.control.metrics import Metrics
+from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
+from fsm_balance.errors import UnknownNameError
+from fsm_balance.fsm.executor import Executor
+from fsm_balance.fsm.host import FsmHost
+from fsm_balance.fsm.state import ContactSpec
+from fsm_balance.fsm.taskspec import TaskSpec
+from fsm_balance.robot.model import RobotModel
+from fsm_balance.sim.simulator import Simulator
+from fsm_balance.solver.qp import QPSolver
+
+log = logging.getLogger("fsm_balance.control")
+
+
+@dataclass
+class Command:
+    """A user action queued by the panel: applied at the start of the next tick."""
+
+    kind: str  # "push", "next", "force", "interrupt", "set_task", "callback", ...
+    data: dict[str, Any]
+    apply: Callable[[Controller], None]
+
+
+class Controller(FsmHost):
+    """Owns the models, the solver, the simulator and the FSM of one scenario run."""
+
+    def __init__(self, scenario: Scenario, *, observer: Observer | None = None, recorder: Any = None) -> None:
+        cfg = scenario.config
+        super().__init__(cfg.timestep)
+        self.scenario = scenario
+        self.config = cfg
+        self.module = scenario.module
+        self.control_mode = cfg.simulation.control_mode
+        self.substeps = int(round(cfg.timestep / cfg.simulation.timestep))
+        self.robot = RobotModel(self.module)
+        self.real = RobotModel(self.module)
+        self.q = self.robot.half_sitting_q()
+        self.v = np.zeros(self.robot.nv)
+        self.qdd = np.zeros(self.robot.nv)
+        self.tau = np.zeros(self.robot.nv - 6)
+        self.robot.update(self.q, self.v)
+        self.sim = Simulator(self.module, cfg.simulation, cfg.environment, list(cfg.perturbations), self.q)
+        self.observer: Observer = observer or GroundTruthObserver()
+        self.observation: Observation = self.observer.observe(self.sim.observe())
+        self.real.update(self.observation.q, self.observation.v)
+        self.solver = QPSolver(self.robot, cfg.solver, self.control_mode, cfg.timestep, self.sim.environment_surfaces)
+        self.task_registry = scenario.task_registry
+        posture = cfg.solver.posture
+        self.posture_task = self.new_task("posture", "FSM_posture", {"weight": posture.weight, "stiffness": posture.stiffness, **({"damping": posture.damping} if posture.damping is not None else {})})
+        self.solver.add_task(self.posture_task)
+        self.contacts: dict[tuple[str, str], ContactSpec] = {}
+        for c in cfg.contacts:
+            self.add_contact(c)
+        self.com_reference: np.ndarray | None = None
+        self.datastore: dict[str, Any] = {}
+        self.metrics = Metrics()
+        self.recorder = recorder
+        self.commands: queue.Queue[Command] = queue.Queue()
+        self.pushes: list[dict[str, Any]] = []
+        self.qp_failures = 0
+        self.ticks = 0
+        self.status = "running"
+        self.sim_fell = False  # fall or divergence reported by the simulator
+        self.sim_status = ""
+        self.fsm_done_time = float("inf")  # [s] when the main FSM completed
+        self.summary_sections: dict[str, Any] = {}  # states add summary entries here
+        self.signals: dict[str, Any] = {}  # per-tick values states publish for logs/panel
+        self.executor = Executor(scenario.library, scenario.transitions, scenario.init, step_by_step=cfg.step_by_step,
+                                 on_event=self.fsm_event)  # `configs:` overrides are merged in the library
+        self.register_executor(self.executor)
+
+    # -- services for states ---------------------------------------------------------------
+    def new_task(self, type_name: str, name: str, raw: dict[str, Any]) -> Any:
+        """A task of ``type_name`` from a plain config mapping (validated like YAML)."""
+        if type_name not in self.task_registry:
+            raise UnknownNameError("task type", type_name, self.task_registry.names())
+        cls = self.task_registry.get(type_name)
+        config = build(cls.Config, MarkedMap(raw), mark=MarkedMap().mark, path=name, ctx=self.scenario.ctx)
+        return cls(name, config, self.robot, self)
+
+    def make_task(self, name: str, spec: TaskSpec) -> Any:
+        """A task from a YAML task spec (MetaTasks)."""
+        return self.task_registry.get(spec.type)(name, spec.config, self.robot, self)
+
+    def add_contact(self, contact: ContactSpec) -> None:
+        if contact.key in self.contacts:
+            return
+        self.contacts[contact.key] = contact
+        self.solver.add_contact(contact)
+        self.fsm_event("add_contact", {"robot_surface": contact.robot_surface, "env_surface": contact.env_surface})
+
+    def remove_contact(self, contact: ContactSpec) -> None:
+        if contact.key not in self.contacts:
+            return
+        del self.contacts[contact.key]
+        self.solver.remove_contact(contact)
+        self.fsm_event("remove_contact", {"robot_surface": contact.robot_surface, "env_surface": contact.env_surface})
+
+    def reset_postures(self) -> None:
+        if self.config.reset_postures:
+            self.posture_task.reset()
+
+    def measured_wrench(self, surface: str) -> tuple[np.ndarray, np.ndarray] | None:
+        return self.observation.wrenches.get(surface)
+
+    def publish(self, key: str, value: Any) -> None:
+        """States publish per-tick signals (LQR state, errors, ...) for the log and the panel."""
+        self.signals[key] = value
+
+    # -- commands from the panel -----------------------------------------------------------
+    def post(self, kind: str, apply: Callable[[Controller], None], **data: Any) -> None:
+        self.commands.put(Command(kind, data, apply))
+
+    def push(self, body: str, force: Any, torque: Any = (0.0, 0.0, 0.0), duration: float = 0.1, source: str = "panel") -> None:
+        """Apply a push now (called inside the tick; the panel goes through :meth:`post`)."""
+        self.sim.push(body, np.asarray(force, float), np.asarray(torque, float), float(duration))
+        self.pushes.append({"time": self.time, "body": body, "force": list(map(float, force)), "torque": list(map(float, torque)), "duration": float(duration), "source": source})
+        self.fsm_event("push", self.pushes[-1])
+
+    def _drain(self) -> None:
+        while True:
+            try:
+                cmd = self.commands.get_nowait()
+            except queue.Empty:
+                return
+            self.fsm_event("panel", {"command": cmd.kind, **cmd.data})
+            try:
+                cmd.apply(self)
+            except Exception as exc:  # a bad panel action must not kill the loop
+                log.error("panel command %s failed: %s", cmd.kind, exc)
+                self.message("error", f"panel command {cmd.kind} failed: {exc}")
+
+    # -- the tick -------------------------------------------------------------------------
+    def tick(self) -> None:
+        t0 = _time.perf_counter()
+        self._drain()
+        self._scripted_pushes()
+        self.observation = self.observer.observe(self.sim.observe())
+        self.real.update(self.observation.q, self.observation.v)
+        if self.control_mode == "torque":
+            self.q, self.v = self.observation.q.copy(), self.observation.v.copy()
+        self.robot.update(self.q, self.v)
+        self.signals = {}
+        self.executor.run(self, keep_state=True)
+        result = self.solver.solve()
+        if result.success:
+            self.qdd = result.qdd
+            if result.tau is not None:
+                self.tau = result.tau
+        else:
+            self.qp_failures += 1
+        self.metrics.qp_ms.append(result.solve_time * 1e3)
+        self._command(result)
+        t1 = _time.perf_counter()
+        self.sim.step(self.substeps)
+        self.metrics.sim_ms.append((_time.perf_counter() - t1) * 1e3)
+        self.time += self.dt
+        self.ticks += 1
+        if self.executor.complete and self.fsm_done_time == float("inf"):
+            self.fsm_done_time = self.time
+        self._check_sim()
+        self._record_metrics()
+        if self.recorder is not None:
+            self.recorder.record(self)
+        self.metrics.tick_ms.append((_time.perf_counter() - t0) * 1e3)
+
+    def _command(self, result: Any) -> None:
+        if self.control_mode == "position":
+            self.v = self.v + self.qdd * self.dt
+            self.q = pin.integrate(self.robot.model, self.q, self.v * self.dt)
+            self.sim.set_joint_targets(self.q, self.v)
+        else:
+            self.v_ref = getattr(self, "v_ref", self.v.copy()) + self.qdd * self.dt
+            tau = self.solver.torque_command(self.q, self.v, self.qdd, result, self.v_ref)
+            self.sim.set_joint_torques(tau)
+
+    def _check_sim(self) -> None:
+        state = self.sim.health()
+        if state.fell or state.diverged:
+            self.sim_fell = True
+            self.sim_status = state.message
+
+    def summary_extra(self) -> dict[str, Any]:
+        return dict(self.summary_sections)
+
+    def _scripted_pushes(self) -> None:
+        for p in self.sim.due_perturbations(self.time):
+            self.pushes.append({"time": self.time, "body": p.body, "force": list(p.force), "torque": list(p.torque), "duration": p.duration, "source": "script"})
+            self.fsm_event("push", self.pushes[-1])
+
+    def _record_metrics(self) -> None:
+        com = self.real.com()
+        self.signals["com_error"] = self.metrics.record_com(self.time, com, self.com_reference)
+        for key, contact in self.contacts.items():
+            surface = contact.robot_surface
+            w = self.observation.wrenches.get(surface)
+            if w is None or surface not in self.module.surfaces:
+                continue
+            stats = self.metrics.record_contact(self.time, surface, w[0], w[1], self.module.surfaces[surface].half_extents)
+            self.signals[f"contact/{surface}"] = stats
+
+    # -- status ----------------------------------------------------------------------------
+    @property
+    def fsm_done(self) -> bool:
+        return self.executor.complete
+
+    def current_state(self) -> str:
+        return self.executor.curr_state
+
+    def next_state(self) -> bool:
+        """The panel's "Next state" (StepByStep): trigger the waiting transition, innermost first."""
+        for ex in reversed(self.executors):
+            if ex.waiting:
+                return ex.next()
+        return self.executor.next()
+
+    def force_transition(self, name: str) -> None:
+        self.executor.force_transition(name)
+
+    def interrupt(self) -> None:
+        self.executor.interrupt()
+
+    def state_names(self) -> list[str]:
+        return self.scenario.library.names()
+
+    def names(self) -> NameContext:
+        return self.scenario.ctx

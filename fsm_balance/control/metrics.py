@@ -1,0 +1,121 @@
+"""Run metrics for the summary JSON: CoM error, CoP margins, friction ratios, forces, timing.
+
+Contact metrics use the measured wrench (environment on robot, surface frame) of each surface
+in the controller's contact set. A contact whose normal force drops below ``min_normal_force``
+counts as lifted: its CoP margin is recorded as the negative of the sole's half length (outside),
+so a lifted sole can never pass as "CoP inside".
+"""
+
+from __future__ import annotations
+
+from collections import defaultdict
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+
+def cop_in_surface(force: np.ndarray, torque: np.ndarray) -> np.ndarray:
+    """CoP (x, y) [m] in the surface frame from a wrench about the surface origin."""
+    fz = float(force[2])
+    if fz <= 1e-9:
+        return np.array([np.nan, np.nan])
+    return np.array([-torque[1] / fz, torque[0] / fz])
+
+
+def cop_margin(cop: np.ndarray, half_extents: tuple[float, float]) -> float:
+    """Distance [m] from the CoP to the nearest rectangle edge; negative outside."""
+    if not np.all(np.isfinite(cop)):
+        return -float(max(half_extents))
+    return float(min(half_extents[0] - abs(cop[0]), half_extents[1] - abs(cop[1])))
+
+
+def friction_ratio(force: np.ndarray) -> float:
+    """|f_t| / f_n; infinite when the normal force is not positive."""
+    fz = float(force[2])
+    if fz <= 1e-9:
+        return float("inf")
+    return float(np.hypot(force[0], force[1]) / fz)
+
+
+@dataclass
+class ContactStats:
+    cop_margin_min: float = float("inf")  # [m]
+    friction_ratio_max: float = 0.0
+    normal_force_sum: float = 0.0  # [N.tick]
+    samples: int = 0
+    lifted_ticks: int = 0
+
+    def as_dict(self) -> dict[str, Any]:
+        return {
+            "cop_margin_min": None if self.samples == 0 else self.cop_margin_min,
+            "friction_ratio_max": None if self.samples == 0 else self.friction_ratio_max,
+            "normal_force_mean": None if self.samples == 0 else self.normal_force_sum / self.samples,
+            "lifted_ticks": self.lifted_ticks,
+            "samples": self.samples,
+        }
+
+
+@dataclass
+class Metrics:
+    """Accumulates per-tick signals into the summary's numbers."""
+
+    settle_time: float = 1.0  # [s] metrics start after this (initial touchdown transients)
+    min_normal_force: float = 5.0  # [N] below this a contact counts as lifted
+    com_error_max: float = 0.0  # [m]
+    com_error_final: float | None = None  # [m]
+    com_errors: list[tuple[float, float]] = field(default_factory=list)  # (t, error)
+    contacts: dict[str, ContactStats] = field(default_factory=lambda: defaultdict(ContactStats))
+    tick_ms: list[float] = field(default_factory=list)
+    qp_ms: list[float] = field(default_factory=list)
+    sim_ms: list[float] = field(default_factory=list)
+    late_ticks: int = 0
+    wall_time: float = 0.0  # [s]
+
+    def record_com(self, t: float, com: np.ndarray, reference: np.ndarray | None) -> float | None:
+        if reference is None:
+            return None
+        err = float(np.hypot(com[0] - reference[0], com[1] - reference[1]))
+        if t >= self.settle_time:
+            self.com_error_max = max(self.com_error_max, err)
+            self.com_error_final = err
+            self.com_errors.append((t, err))
+        return err
+
+    def record_contact(self, t: float, name: str, force: np.ndarray, torque: np.ndarray, half_extents: tuple[float, float]) -> dict[str, float]:
+        cop = cop_in_surface(force, torque)
+        lifted = float(force[2]) < self.min_normal_force
+        margin = -float(max(half_extents)) if lifted else cop_margin(cop, half_extents)
+        ratio = float("inf") if lifted else friction_ratio(force)
+        if t >= self.settle_time:
+            s = self.contacts[name]
+            s.samples += 1
+            s.cop_margin_min = min(s.cop_margin_min, margin)
+            s.friction_ratio_max = max(s.friction_ratio_max, ratio)
+            s.normal_force_sum += float(force[2])
+            s.lifted_ticks += int(lifted)
+        return {"cop_x": float(cop[0]), "cop_y": float(cop[1]), "cop_margin": margin, "friction_ratio": ratio, "normal_force": float(force[2])}
+
+    def timing(self, sim_time: float) -> dict[str, Any]:
+        def med(v: list[float]) -> float | None:
+            return float(np.median(v)) if v else None
+
+        return {
+            "tick_ms_median": med(self.tick_ms),
+            "tick_ms_p99": float(np.percentile(self.tick_ms, 99)) if self.tick_ms else None,
+            "qp_ms_median": med(self.qp_ms),
+            "sim_step_ms_median": med(self.sim_ms),
+            "realtime_factor": (sim_time / self.wall_time) if self.wall_time > 0 else None,
+            "late_ticks": self.late_ticks,
+        }
+
+    def contact_summary(self) -> dict[str, dict[str, Any]]:
+        return {name: s.as_dict() for name, s in sorted(self.contacts.items())}
+
+    def friction_ratio_max(self) -> float | None:
+        vals = [s.friction_ratio_max for s in self.contacts.values() if s.samples]
+        return max(vals) if vals else None
+
+    def cop_margin_min(self) -> float | None:
+        vals = [s.cop_margin_min for s in self.contacts.values() if s.samples]
+        return min(vals) if vals else None
