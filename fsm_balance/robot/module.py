@@ -206,6 +206,15 @@ class RobotModule:
         return [link.get("name", "") for link in self._tree.findall("link")]
 
     @cached_property
+    def root_link(self) -> str:
+        """The URDF root link (the free-flyer frame of the QP model)."""
+        children = {j.find("child").get("link") for j in self._tree.findall("joint")}  # type: ignore[union-attr]
+        roots = [name for name in self.links if name not in children]
+        if len(roots) != 1:
+            raise RobotModuleError(f"robot '{self.name}': the URDF has {len(roots)} root links {roots}")
+        return roots[0]
+
+    @cached_property
     def joints(self) -> dict[str, UrdfJoint]:
         """All URDF joints (including fixed ones), with limits after ``joint_limits`` overrides."""
         out: dict[str, UrdfJoint] = {}

@@ -52,11 +52,11 @@ half_sitting:  # [rad], mc_rtc JVRC1RobotModule stance
 # the ankle joints are solved so both soles are flat with the base upright.
 level_soles: [LeftFoot, RightFoot]
 
-surfaces:  # frame on `body`; z is the outward normal; size = [length along x, width along y] [m]
+surfaces:  # frame on `body`; z points into the body (the environment pushes along +z); size = [length along x, width along y] [m]
   LeftFoot:  {body: L_ANKLE_P_S, position: [0.031, 0.0, -0.1077], rpy: [0, 0, 0], size: [0.252, 0.100]}
   RightFoot: {body: R_ANKLE_P_S, position: [0.031, 0.0, -0.1077], rpy: [0, 0, 0], size: [0.252, 0.100]}
-  LeftHand:  {body: L_WRIST_Y_S, position: [0.0, -0.00825, -0.093], rpy: [3.141592653589793, 0, 0], size: [0.070, 0.0465]}
-  RightHand: {body: R_WRIST_Y_S, position: [0.0, 0.00825, -0.093], rpy: [3.141592653589793, 0, 0], size: [0.070, 0.0465]}
+  LeftHand:  {body: L_WRIST_Y_S, position: [0.0, -0.00825, -0.093], rpy: [0, 0, 0], size: [0.070, 0.0465]}
+  RightHand: {body: R_WRIST_Y_S, position: [0.0, 0.00825, -0.093], rpy: [0, 0, 0], size: [0.070, 0.0465]}
 
 force_sensors:  # F/T sensors sit on the body owning the sole/palm geom, at the surface frame
   LeftFootForceSensor:  {surface: LeftFoot}
