@@ -1,0 +1,183 @@
+"""Contacts of the whole-body QP: kinematic constraint rows and contact-wrench constraints.
+
+A :class:`Contact` puts a robot surface on an environment surface. Its ``dof`` vector is
+mc_rtc's: six entries ordered ``(rx, ry, rz, x, y, z)`` (angular first, sva style) in the
+**surface frame**, 1 = constrained, 0 = free. The constrained rows give the kinematic
+constraint ``S Rᵀ J_c q̈ = S Rᵀ (a_bg − J̇_c v)`` where J_c is the surface's LOCAL_WORLD_ALIGNED
+Jacobian, Rᵀ rotates both 3-blocks into the surface axes, and ``a_bg`` is the optional Baumgarte
+stabilisation ``−damping · (v, ω) + stiffness · e`` towards the contact pose ``(R_c, p_c)``
+(e = (p_c − p, log3(R_c Rᵀ)), zero gains by default: pure ``J_c q̈ = −J̇_c v``).
+
+In torque mode every contact also carries a wrench variable f = (force, torque), the wrench
+the environment exerts on the robot at the surface origin, in the surface frame (the DESIGN
+contract), constrained by ``f_z ≥ min_force``, an inscribed 4-sided friction pyramid
+``|f_x|, |f_y| ≤ (μ/√2) f_z`` and, optionally, the CoP inside the surface rectangle
+``|τ_x| ≤ (W/2) f_z``, ``|τ_y| ≤ (L/2) f_z``. Forces act even on ``dof`` = 0 axes: a contact
+with dof all zeros has no kinematic constraint but still pushes (compliant contacts whose motion
+is commanded by acceleration tasks, thesis §3.3.2).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+from numpy.typing import NDArray
+
+from fsm_balance.config.strict import check, key, non_negative, positive, ref
+from fsm_balance.errors import SolverError
+
+if TYPE_CHECKING:
+    from fsm_balance.robot.model import RobotModel
+
+Array = NDArray[np.float64]
+
+
+def _binary_dof(value: tuple[float, ...]) -> str | None:
+    return None if all(v in (0.0, 1.0) for v in value) else "entries must be 0 (free) or 1 (constrained)"
+
+
+@dataclass(frozen=True, kw_only=True)
+class ContactConfig:
+    """A contact in YAML (mc_rtc spellings)::
+
+    {r1Surface: LeftFoot, r2Surface: Ground, dof: [1, 1, 1, 1, 1, 1], friction: 0.7}
+    """
+
+    r1_surface: str = field(metadata=key("r1Surface", **ref("surface")))
+    r2_surface: str = field(default="Ground", metadata=key("r2Surface"))
+    dof: tuple[float, float, float, float, float, float] = field(
+        default=(1.0, 1.0, 1.0, 1.0, 1.0, 1.0), metadata=check(_binary_dof)
+    )
+    friction: float = field(default=0.7, metadata=check(positive))
+    min_force: float = field(default=0.0, metadata=check(non_negative))  # [N] minimum normal force
+    cop: bool = True  # CoP-in-surface constraints (torque mode)
+    stiffness: float = field(default=0.0, metadata=check(non_negative))  # [1/s^2] Baumgarte
+    damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] Baumgarte
+
+
+@dataclass
+class Contact:
+    """A robot surface in contact with an environment surface (see the module docstring)."""
+
+    surface: str  # robot surface (pinocchio frame of the same name)
+    env_surface: str = "Ground"
+    rotation: Array = field(default_factory=lambda: np.eye(3))  # world <- contact frame
+    position: Array = field(default_factory=lambda: np.zeros(3))  # [m] world
+    size: tuple[float, float] = (0.0, 0.0)  # [m] CoP rectangle (length along x, width along y)
+    dof: tuple[float, ...] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)  # mc_rtc order (rx, ry, rz, x, y, z)
+    friction: float = 0.7  # Coulomb μ
+    min_force: float = 0.0  # [N]
+    cop: bool = True
+    stiffness: float = 0.0  # [1/s^2]
+    damping: float = 0.0  # [1/s]
+
+    def __post_init__(self) -> None:
+        if len(self.dof) != 6 or _binary_dof(tuple(float(d) for d in self.dof)):
+            raise SolverError(f"contact '{self.surface}': dof must be six 0/1 entries (rx, ry, rz, x, y, z)")
+        if not self.friction > 0.0:
+            raise SolverError(f"contact '{self.surface}': friction must be > 0")
+        d = np.asarray(self.dof, dtype=float)
+        self._mask = np.concatenate([d[3:], d[:3]]) > 0.5  # rows (x, y, z, rx, ry, rz)
+        self._local_tick: tuple[int, int] = (0, -1)
+        self._local_J = np.zeros((6, 0))
+
+    @classmethod
+    def from_config(cls, config: ContactConfig, model: RobotModel, pose: tuple[Array, Array] | None = None) -> Contact:
+        """A contact at ``pose`` (default: where the robot surface is now)."""
+        R, p = model.frame_pose(config.r1_surface) if pose is None else pose
+        return cls(
+            surface=config.r1_surface,
+            env_surface=config.r2_surface,
+            rotation=np.array(R, dtype=float),
+            position=np.array(p, dtype=float),
+            size=model.module.surfaces[config.r1_surface].size,
+            dof=config.dof,
+            friction=config.friction,
+            min_force=config.min_force,
+            cop=config.cop,
+            stiffness=config.stiffness,
+            damping=config.damping,
+        )
+
+    @classmethod
+    def at_current_pose(cls, model: RobotModel, surface: str, **kwargs: object) -> Contact:
+        """A contact holding ``surface`` where it is now, rectangle from the robot module."""
+        R, p = model.frame_pose(surface)
+        kwargs.setdefault("size", model.module.surfaces[surface].size)
+        return cls(surface=surface, rotation=R, position=p, **kwargs)  # type: ignore[arg-type]
+
+    @property
+    def mask(self) -> Array:
+        """(6,) bool, constrained rows in (x, y, z, rx, ry, rz) order."""
+        return self._mask
+
+    @property
+    def n_constrained(self) -> int:
+        return int(self._mask.sum())
+
+    def set_dof(self, dof: tuple[float, ...]) -> None:
+        self.dof = tuple(float(d) for d in dof)
+        self.__post_init__()
+
+    # ---- rows ----------------------------------------------------------------------------
+    def local_jacobian(self, model: RobotModel) -> Array:
+        """(6, nv) Jacobian of the surface twist in its own axes (LOCAL), linear first (cached per tick)."""
+        if self._local_tick != (id(model), model.tick):
+            Rt = model.frame_pose(self.surface)[0].T
+            J = model.frame_jacobian(self.surface)
+            local = np.empty_like(J)
+            local[:3] = Rt @ J[:3]
+            local[3:] = Rt @ J[3:]
+            self._local_J = local
+            self._local_tick = (id(model), model.tick)
+        return self._local_J
+
+    def stabilization(self, model: RobotModel) -> Array:
+        """(6,) Baumgarte acceleration a_bg = stiffness · e − damping · (v, ω), world axes."""
+        if self.damping == 0.0 and self.stiffness == 0.0:
+            return np.zeros(6)
+        R, p = model.frame_pose(self.surface)
+        v, w = model.frame_velocity(self.surface)
+        e = np.concatenate([self.position - p, pin.log3(self.rotation @ R.T)])
+        return self.stiffness * e - self.damping * np.concatenate([v, w])
+
+    def kinematic_rows(self, model: RobotModel) -> tuple[Array, Array]:
+        """(A, b) with A q̈ = b on the constrained dofs: S Rᵀ J_c q̈ = S Rᵀ (a_bg − J̇_c v)."""
+        Rt = model.frame_pose(self.surface)[0].T
+        target = self.stabilization(model) - model.frame_jdot_v(self.surface)
+        b = np.concatenate([Rt @ target[:3], Rt @ target[3:]])
+        return self.local_jacobian(model)[self._mask], b[self._mask]
+
+    def wrench_inequalities(self) -> tuple[Array, Array]:
+        """(G, h) with G f ≤ h on the surface-frame wrench f = (force, torque) [N, N.m]."""
+        mu = self.friction / math.sqrt(2.0)  # inscribed pyramid: its edges lie on the friction cone
+        rows = [
+            [0.0, 0.0, -1.0, 0.0, 0.0, 0.0],  # f_z >= min_force
+            [1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [-1.0, 0.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, 1.0, -mu, 0.0, 0.0, 0.0],
+            [0.0, -1.0, -mu, 0.0, 0.0, 0.0],
+        ]
+        if self.cop:
+            half_l, half_w = 0.5 * self.size[0], 0.5 * self.size[1]
+            if half_l <= 0.0 or half_w <= 0.0:
+                raise SolverError(f"contact '{self.surface}': CoP constraints need a positive size, got {self.size}")
+            rows += [
+                [0.0, 0.0, -half_w, 1.0, 0.0, 0.0],  # τ_x <= (W/2) f_z
+                [0.0, 0.0, -half_w, -1.0, 0.0, 0.0],
+                [0.0, 0.0, -half_l, 0.0, 1.0, 0.0],  # τ_y <= (L/2) f_z
+                [0.0, 0.0, -half_l, 0.0, -1.0, 0.0],
+            ]
+        G = np.array(rows)
+        h = np.zeros(len(rows))
+        h[0] = -self.min_force
+        return G, h
+
+    def friction_ratio(self, wrench: Array) -> float:
+        """|f_xy| / f_z of a surface-frame wrench (inf when f_z <= 0)."""
+        fz = float(wrench[2])
+        return float(np.hypot(wrench[0], wrench[1]) / fz) if fz > 0.0 else math.inf

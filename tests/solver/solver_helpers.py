@@ -1,0 +1,69 @@
+"""Shared helpers of the solver tests: random states, finite differences, a standing problem."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+import pinocchio as pin
+
+from fsm_balance.config.yaml_io import parse_yaml
+from fsm_balance.robot.model import RobotModel
+from fsm_balance.solver.contacts import Contact
+from fsm_balance.solver.qp import QPSolver, SolverConfig
+from fsm_balance.solver.task import Task, build_task
+
+FD_STEP = 1e-6  # [s] central-difference step along q(t) = q ⊕ t v
+
+
+def random_state(model: RobotModel, rng: np.random.Generator, speed: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """A random base pose, joints inside their limits, and a random velocity."""
+    q = model.half_sitting_q()
+    q[:3] = rng.normal(0.0, 0.3, 3)
+    quat = rng.normal(size=4)
+    q[3:7] = quat / np.linalg.norm(quat)
+    lo, hi = model.lower_position_limit, model.upper_position_limit
+    q[7:] = lo + (hi - lo) * rng.uniform(0.2, 0.8, model.n_joints)
+    v = rng.normal(0.0, speed, model.nv)
+    return q, v
+
+
+def along(model: RobotModel, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
+    """q(t) = q ⊕ t v (constant v: the path's velocity is v, its acceleration 0)."""
+    return pin.integrate(model.model, q, v * t)
+
+
+def make_task(
+    types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str | None = None
+) -> Task:
+    return build_task(types[type_name], name or type_name, parse_yaml(yaml, f"<{type_name}>"), model)
+
+
+def standing_solver(
+    model: RobotModel,
+    types: dict[str, type[Task]],
+    com_offset: tuple[float, float, float] = (0.02, 0.01, -0.03),
+    **config: Any,
+) -> QPSolver:
+    """JVRC-1 standing: posture + CoM (moved by ``com_offset``) + both feet in contact."""
+    solver = QPSolver(model, SolverConfig(**config), dt=0.005)
+    solver.add_task(make_task(types, "posture", "weight: 1.0\nstiffness: 10.0", model))
+    dx, dy, dz = com_offset
+    solver.add_task(make_task(types, "com", f"weight: 100.0\nstiffness: 20.0\nmove_com: [{dx}, {dy}, {dz}]", model))
+    for foot in ("LeftFoot", "RightFoot"):
+        solver.add_contact(Contact.at_current_pose(model, foot))
+    return solver
+
+
+def integrate(model: RobotModel, solver: QPSolver, steps: int, dt: float = 0.005) -> list[np.ndarray]:
+    """Semi-implicit Euler on the QP's q̈ (the controller's position-mode loop); returns the qs."""
+    q, v = model.q.copy(), model.v.copy()
+    qs = []
+    for _ in range(steps):
+        result = solver.solve()
+        assert result.success, result.message
+        v = v + result.qdd * dt
+        q = pin.integrate(model.model, q, v * dt)
+        model.update(q, v)
+        qs.append(q)
+    return qs

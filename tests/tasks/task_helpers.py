@@ -1,0 +1,29 @@
+"""Helpers of the task tests: random states and the path q(t) = q ⊕ t v."""
+
+from __future__ import annotations
+
+import numpy as np
+import pinocchio as pin
+
+from fsm_balance.config.yaml_io import parse_yaml
+from fsm_balance.robot.model import RobotModel
+from fsm_balance.solver.task import Task, build_task
+
+
+def random_state(model: RobotModel, rng: np.random.Generator, speed: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
+    """A random base pose, joints inside their limits, and a random velocity."""
+    q = model.half_sitting_q()
+    q[:3] = rng.normal(0.0, 0.3, 3)
+    quat = rng.normal(size=4)
+    q[3:7] = quat / np.linalg.norm(quat)
+    lo, hi = model.lower_position_limit, model.upper_position_limit
+    q[7:] = lo + (hi - lo) * rng.uniform(0.2, 0.8, model.n_joints)
+    return q, rng.normal(0.0, speed, model.nv)
+
+
+def along(model: RobotModel, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
+    return pin.integrate(model.model, q, v * t)
+
+
+def make_task(types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str = "t") -> Task:
+    return build_task(types[type_name], name, parse_yaml(yaml, f"<{type_name}>"), model)
