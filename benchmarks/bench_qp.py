@@ -30,8 +30,8 @@ VARIANTS = [("native", "daqp"), ("native", "quadprog"), ("native", "proxqp"), ("
 
 def _solver(model: RobotModel, backend: str, qp_solver: str, mode: str) -> QPSolver:
     types = load_task_types()
-    config = SolverConfig(backend=backend, qp_solver=qp_solver if qp_solver != "-" else "daqp", control_mode=mode)  # type: ignore[arg-type]
-    solver = QPSolver(model, config, dt=0.005)
+    config = SolverConfig(backend=backend, qp_solver=qp_solver if qp_solver != "-" else "daqp")  # type: ignore[arg-type]
+    solver = QPSolver(model, config, control_mode=mode, dt=0.005)
     solver.add_task(build_task(types["posture"], "posture", parse_yaml("weight: 1\nstiffness: 10", "<bench>"), model))
     solver.add_task(
         build_task(

@@ -43,7 +43,7 @@ class HalfSitting(State):
         self._saved_stiffness = posture.stiffness
         if self.config.stiffness is not None:
             posture.set_stiffness(self.config.stiffness)
-        posture.set_target(dict(ctl.module.half_sitting))
+        posture.set_target(ctl.robot.half_sitting_posture())  # mc_rtc stance, ankles levelled
         self.com_task = None
         if self.config.com is not None:
             feet = ctl.module.config.feet or list(ctl.module.surfaces)[:2]

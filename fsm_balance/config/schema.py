@@ -9,43 +9,12 @@ Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``pe
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any
 
-from fsm_balance.config.strict import check, key, non_negative, positive
+from fsm_balance.config.strict import check, key, positive
 from fsm_balance.fsm.state import ContactSpec
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
-
-
-@dataclass(frozen=True, kw_only=True)
-class PostureTaskDefaults:
-    """The FSM's always-present posture task (mc_rtc's FSM_posture)."""
-
-    stiffness: float = field(default=1.0, metadata=check(non_negative))  # [1/s^2]
-    damping: float | None = field(default=None, metadata=check(non_negative))  # [1/s]; None: 2 sqrt(stiffness)
-    weight: float = field(default=10.0, metadata=check(non_negative))
-
-
-@dataclass(frozen=True, kw_only=True)
-class JointLimitsConfig:
-    """Velocity-damper joint limits (thesis eq. 3.9-3.14)."""
-
-    enabled: bool = True
-    damper: float = field(default=0.5, metadata=check(positive))  # zeta [-], velocity damper gain
-    interval: float = field(default=0.1, metadata=check(positive))  # q_i as a fraction of the range
-    security: float = field(default=0.01, metadata=check(non_negative))  # q_s as a fraction of the range
-    velocity_scale: float = field(default=1.0, metadata=check(positive))  # scales the URDF velocity limits
-
-
-@dataclass(frozen=True, kw_only=True)
-class SolverConfig:
-    backend: Literal["native", "placo"] = "native"
-    qp_solver: Literal["daqp", "quadprog", "proxqp", "osqp"] = "daqp"
-    posture: PostureTaskDefaults = field(default_factory=PostureTaskDefaults)
-    joint_limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
-    torque_limits: bool = True  # torque mode only
-    regularization: float = field(default=1e-6, metadata=check(non_negative))  # on joint accelerations
-    contact_stiffness: float = field(default=0.0, metadata=check(non_negative))  # [1/s^2] Baumgarte feedback on contact drift
-    contact_damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s]
+from fsm_balance.solver.qp import SolverConfig
 
 
 @dataclass(frozen=True, kw_only=True)

@@ -65,6 +65,8 @@ class Metrics:
     com_error_max: float = 0.0  # [m]
     com_error_final: float | None = None  # [m]
     com_errors: list[tuple[float, float]] = field(default_factory=list)  # (t, error)
+    com_anchor: np.ndarray | None = None  # [m] measured CoM when the metrics start
+    com_drift_max: float = 0.0  # [m] horizontal distance of the measured CoM from com_anchor
     contacts: dict[str, ContactStats] = field(default_factory=lambda: defaultdict(ContactStats))
     tick_ms: list[float] = field(default_factory=list)
     qp_ms: list[float] = field(default_factory=list)
@@ -73,6 +75,10 @@ class Metrics:
     wall_time: float = 0.0  # [s]
 
     def record_com(self, t: float, com: np.ndarray, reference: np.ndarray | None) -> float | None:
+        if t >= self.settle_time:
+            if self.com_anchor is None:
+                self.com_anchor = np.array(com, dtype=float)
+            self.com_drift_max = max(self.com_drift_max, float(np.hypot(*(com[:2] - self.com_anchor[:2]))))
         if reference is None:
             return None
         err = float(np.hypot(com[0] - reference[0], com[1] - reference[1]))

@@ -94,6 +94,7 @@ def summary_of(ctl: Controller, wall: float) -> dict[str, Any]:
         "states_visited": ctl.states_visited(),
         "com_error_max": m.com_error_max if m.com_errors else None,
         "com_error_final": m.com_error_final,
+        "com_drift_max": m.com_drift_max if m.com_anchor is not None else None,
         "contacts": contacts,
         "cop_margin_min": m.cop_margin_min(),
         "friction_ratio_max": fr if fr is None or math.isfinite(fr) else None,

@@ -54,6 +54,15 @@ class JointLimitsConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
+class PostureTaskDefaults:
+    """The FSM's always-present posture task (mc_rtc's FSM_posture)."""
+
+    stiffness: float = field(default=1.0, metadata=check(non_negative))  # [1/s^2]
+    damping: float | None = field(default=None, metadata=check(non_negative))  # [1/s]; None: 2 sqrt(stiffness)
+    weight: float = field(default=10.0, metadata=check(non_negative))
+
+
+@dataclass(frozen=True, kw_only=True)
 class SolverConfig:
     """The ``solver:`` section of a scenario.
 
@@ -62,7 +71,6 @@ class SolverConfig:
     """
 
     backend: Literal["native", "placo"] = "native"
-    control_mode: Literal["position", "torque"] = "position"  # QPSolver's control_mode argument wins
     qp_solver: Literal["daqp", "quadprog", "proxqp", "osqp"] = "daqp"  # native backend only
     joint_limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
     torque_limits: bool = True  # torque mode (eq. 3.17–3.20)
@@ -75,6 +83,7 @@ class SolverConfig:
     contact_damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] Baumgarte of new contacts
     passivity_gain: float = field(default=10.0, metadata=check(non_negative))  # λ of eq. 3.21 [1/s]
     base_bound: float = field(default=1e6, metadata=check(positive))  # |q̈_base| bound (eq. 3.9–3.10)
+    posture: PostureTaskDefaults = field(default_factory=lambda: PostureTaskDefaults())  # the FSM's posture task
 
 
 @dataclass(frozen=True)
@@ -113,7 +122,7 @@ class Settings:
         def lim(name: str) -> float:
             return float(getattr(limits, name, getattr(lim_ref, name)))
 
-        mode = control_mode if control_mode is not None else str(get("control_mode"))
+        mode = control_mode if control_mode is not None else str(getattr(config, "control_mode", "position"))
         if mode not in ("position", "torque"):
             raise SolverError(f"control_mode must be 'position' or 'torque', got '{mode}'")
         backend = str(get("backend"))

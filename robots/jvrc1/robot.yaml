@@ -70,7 +70,7 @@ feet: [LeftFoot, RightFoot]   # the surfaces HalfSitting keeps the CoM above
 
 servo:          # MuJoCo position servos (control_mode: position)
   kp: 2000.0    # [N.m/rad]
-  kv: 40.0      # [N.m.s/rad]
+  kv: 100.0    # [N.m.s/rad] (40 rocks at ~1.4 Hz on a rigid floor)
   armature: 0.05  # [kg.m^2] reflected rotor inertia, keeps stiff servos from rocking
   per_joint:    # light hands
     R_UTHUMB: {kp: 20.0, kv: 0.5}

@@ -46,7 +46,8 @@ def standing_solver(
     **config: Any,
 ) -> QPSolver:
     """JVRC-1 standing: posture + CoM (moved by ``com_offset``) + both feet in contact."""
-    solver = QPSolver(model, SolverConfig(**config), dt=0.005)
+    mode = config.pop("control_mode", None)
+    solver = QPSolver(model, SolverConfig(**config), control_mode=mode, dt=0.005)
     solver.add_task(make_task(types, "posture", "weight: 1.0\nstiffness: 10.0", model))
     dx, dy, dz = com_offset
     solver.add_task(make_task(types, "com", f"weight: 100.0\nstiffness: 20.0\nmove_com: [{dx}, {dy}, {dz}]", model))

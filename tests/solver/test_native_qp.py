@@ -135,7 +135,7 @@ def test_failure_holds_the_previous_command(model: RobotModel, task_types: dict[
 
 def test_torque_mode_solution_is_dynamically_consistent(model: RobotModel, task_types: dict[str, type[Task]]) -> None:
     """A hard lateral CoM acceleration on a slippery floor: the friction pyramids bind."""
-    solver = QPSolver(model, SolverConfig(control_mode="torque"), dt=0.005)
+    solver = QPSolver(model, SolverConfig(), control_mode="torque", dt=0.005)
     solver.add_task(make_task(task_types, "posture", "weight: 1\nstiffness: 10", model))
     com = make_task(task_types, "com", "weight: 1000\nstiffness: 0", model)
     com.set_target_acceleration([3.0, 2.0, 0.0])  # [m/s^2]

@@ -1,0 +1,399 @@
+"""``CompliantBalance``: the thesis' balance–force controller on a whole-body QP.
+
+Per tick (thesis fig. 3.7 / 5.2, SPEC §5–§8):
+1. the reduced-model state error x^Δ: CoM, base orientation and their rates from the observed
+   ("real") robot; each contact's pose and velocity relative to the CoM (eq. 5.1–5.4) from the
+   QP's own integrated robot in position mode (from the measured robot in torque mode);
+2. z^Δ from the F/T wrenches (scaled by the controller's stiffness, base axes), y^Δ =
+   (I − W) x^Δ + W z^Δ, and u = −K_y y^Δ: CoM-frame contact accelerations;
+3. the CoM and base-orientation PD tasks of eq. 5.7–5.8 (low weight) give c̈ and ω̇_b, which
+   turn u into world-frame targets of one ``contact_acceleration`` task per contact (eq. 5.5–5.6,
+   highest weight). The kinematic contact constraints of those surfaces are released while the
+   state runs (their motion is what the LQR commands); wrench variables stay in torque mode.
+
+The reference (state and wrenches) is captured once the robot has settled (``reference``), and
+again whenever the balanced contact set changes; the gain is recomputed then (and cached by
+its inputs). Everything a tuner needs is published each tick (``ctl.publish``).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+import numpy as np
+import pinocchio as pin
+
+from fsm_balance.compliance import ContactModel, ReducedModel, TradeOff, input_weights, lqr_solve, state_weights
+from fsm_balance.compliance.wrench import z_delta_from_wrenches_on_robot
+from fsm_balance.config.strict import ScalarOrVec3, check, key, non_negative, positive, ref, ref_keys
+from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.state import State, StateConfig
+
+
+def _theta(R: np.ndarray) -> np.ndarray:
+    """Θ(R) = ½ vec(R − Rᵀ) (SPEC §1)."""
+    return 0.5 * np.array([R[2, 1] - R[1, 2], R[0, 2] - R[2, 0], R[1, 0] - R[0, 1]])
+
+
+@dataclass(frozen=True, kw_only=True)
+class StiffnessConfig:
+    """The controller's belief of a contact's compliance (3-vectors: contact-frame axes)."""
+
+    Kfp: ScalarOrVec3 = field(default=2.5e4, metadata=key("Kfp", **check(positive)))  # [N/m]
+    Kfd: ScalarOrVec3 = field(default=300.0, metadata=key("Kfd", **check(non_negative)))  # [N.s/m]
+    Ktp: ScalarOrVec3 = field(default=500.0, metadata=key("Ktp", **check(non_negative)))  # [N.m/rad]
+    Ktd: ScalarOrVec3 = field(default=1.0, metadata=key("Ktd", **check(non_negative)))  # [N.m.s/rad]
+
+
+@dataclass(frozen=True, kw_only=True)
+class PartialStiffness:
+    Kfp: ScalarOrVec3 | None = field(default=None, metadata=key("Kfp", **check(positive)))
+    Kfd: ScalarOrVec3 | None = field(default=None, metadata=key("Kfd", **check(non_negative)))
+    Ktp: ScalarOrVec3 | None = field(default=None, metadata=key("Ktp", **check(non_negative)))
+    Ktd: ScalarOrVec3 | None = field(default=None, metadata=key("Ktd", **check(non_negative)))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ModelConfig(StiffnessConfig):
+    per_contact: dict[str, PartialStiffness] = field(default_factory=dict, metadata=ref_keys("surface"))
+
+
+def _unit_interval(v: Any) -> str | None:
+    vals = v if isinstance(v, tuple) else (v,)
+    return None if all(0.0 <= x < 1.0 for x in vals) else "entries must be in [0, 1)"
+
+
+@dataclass(frozen=True, kw_only=True)
+class PartialW:
+    force: ScalarOrVec3 | None = field(default=None, metadata=check(_unit_interval))
+    moment: ScalarOrVec3 | None = field(default=None, metadata=check(_unit_interval))
+
+
+@dataclass(frozen=True, kw_only=True)
+class WConfig:
+    """Force–kinematics trade-off per contact (base axes): 0 = kinematics only."""
+
+    force: ScalarOrVec3 = field(default=0.0, metadata=check(_unit_interval))
+    moment: ScalarOrVec3 = field(default=0.0, metadata=check(_unit_interval))
+    per_contact: dict[str, PartialW] = field(default_factory=dict, metadata=ref_keys("surface"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class QComConfig:
+    position: ScalarOrVec3 = field(default=1e6, metadata=check(non_negative))  # q_com
+    orientation: ScalarOrVec3 = field(default=3e4, metadata=check(non_negative))  # q_R
+    velocity: ScalarOrVec3 = field(default=300.0, metadata=check(non_negative))  # q_comdot
+    angular_velocity: ScalarOrVec3 = field(default=3000.0, metadata=check(non_negative))  # q_w
+
+
+@dataclass(frozen=True, kw_only=True)
+class QContactConfig:
+    position: ScalarOrVec3 = field(default=3e6, metadata=check(non_negative))  # q_c
+    orientation: ScalarOrVec3 = field(default=1e5, metadata=check(non_negative))  # q_Rc
+    velocity: ScalarOrVec3 = field(default=1e5, metadata=check(non_negative))  # q_cdot
+    angular_velocity: ScalarOrVec3 = field(default=1e4, metadata=check(non_negative))  # q_wc
+
+
+@dataclass(frozen=True, kw_only=True)
+class PartialQContact:
+    position: ScalarOrVec3 | None = field(default=None, metadata=check(non_negative))
+    orientation: ScalarOrVec3 | None = field(default=None, metadata=check(non_negative))
+    velocity: ScalarOrVec3 | None = field(default=None, metadata=check(non_negative))
+    angular_velocity: ScalarOrVec3 | None = field(default=None, metadata=check(non_negative))
+
+
+@dataclass(frozen=True, kw_only=True)
+class QConfig:
+    """Appendix C's Q: Q_com = (q_com, q_R, q_comdot, q_w), Q_c = (q_c, q_Rc, q_cdot, q_wc)."""
+
+    com: QComConfig = field(default_factory=QComConfig)
+    contact: QContactConfig = field(default_factory=QContactConfig)
+    per_contact: dict[str, PartialQContact] = field(default_factory=dict, metadata=ref_keys("surface"))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ReferenceConfig:
+    settle_time: float = field(default=0.5, metadata=check(non_negative))  # [s] still for this long
+    velocity_threshold: float = field(default=0.01, metadata=check(positive))  # [m/s] CoM speed "still"
+    timeout: float = field(default=5.0, metadata=check(positive))  # [s] capture anyway after this
+
+
+@dataclass(frozen=True, kw_only=True)
+class PDTaskConfig:
+    stiffness: float = field(default=100.0, metadata=check(non_negative))  # [1/s^2] k_p of eq. 5.7/5.8
+    damping: float = field(default=30.0, metadata=check(non_negative))  # [1/s] k_d
+    weight: float = field(default=10.0, metadata=check(non_negative))
+
+
+@dataclass(frozen=True, kw_only=True)
+class ConstraintsConfig:
+    """Beyond the thesis: keep the wrenches in friction cones / the CoP in the soles (torque mode)."""
+
+    friction: float | None = field(default=None, metadata=check(positive))  # Coulomb μ
+    cop: bool = False
+
+
+@dataclass(frozen=True, kw_only=True)
+class CompliantBalanceConfig(StateConfig):
+    contacts: tuple[str, ...] = field(default=(), metadata=ref("surface"))  # () = the controller's contacts
+    model: ModelConfig = field(default_factory=ModelConfig)
+    W: WConfig = field(default_factory=WConfig)
+    Q: QConfig = field(default_factory=QConfig)
+    P: float | tuple[float, ...] = field(default=1.0)
+    lqr: Literal["continuous", "discrete"] = "continuous"
+    reference: ReferenceConfig = field(default_factory=ReferenceConfig)
+    force_noise: float = field(default=0.0, metadata=check(non_negative))  # [N] std, added to measured forces
+    torque_noise: float = field(default=0.0, metadata=check(non_negative))  # [N.m] std
+    com_task: PDTaskConfig = field(default_factory=PDTaskConfig)
+    base_task: PDTaskConfig = field(default_factory=PDTaskConfig)
+    contact_weight: float = field(default=1e4, metadata=check(positive))
+    max_acceleration: float | None = field(default=None, metadata=check(positive))  # [m/s^2] clamp on |u|
+    constraints: ConstraintsConfig = field(default_factory=ConstraintsConfig)
+    duration: float | None = field(default=None, metadata=check(positive))  # [s] complete after; None: never
+    enabled: bool = True
+
+
+class CompliantBalance(State):
+    """The compliant balance controller (thesis ch. 2, 3 and 5)."""
+
+    Config = CompliantBalanceConfig
+
+    def start(self, ctl: Any) -> None:
+        cfg = self.config
+        self.enabled = cfg.enabled
+        self.elapsed = 0.0  # [s]
+        self.still_time = 0.0  # [s]
+        self.captured = False
+        self.reference: dict[str, Any] = {}
+        self.gain_ms = 0.0
+        self.gain_method = ""
+        self.gain_count = 0
+        self._rng = np.random.default_rng(0)
+        self.W_override: dict[str, tuple[np.ndarray, np.ndarray]] = {}
+        self.Q_scale = {"com": 1.0, "contact": 1.0}
+        self.com_task = self.add_task(ctl, ctl.new_task("com", f"{self.name}_com", {"weight": cfg.com_task.weight, "stiffness": cfg.com_task.stiffness, "damping": cfg.com_task.damping}))
+        self.base_task = self.add_task(ctl, ctl.new_task("orientation", f"{self.name}_base", {"weight": cfg.base_task.weight, "stiffness": cfg.base_task.stiffness, "damping": cfg.base_task.damping, "body": ctl.module.root_link}))
+        self.contact_tasks: dict[str, Any] = {}
+        self.active: tuple[str, ...] = ()
+        ctl.com_reference = ctl.real.com().copy()
+        ctl.balance = self
+
+    # -- the contact set ---------------------------------------------------------------------
+    def wanted_contacts(self, ctl: Any) -> tuple[str, ...]:
+        current = [c.robot_surface for c in ctl.contacts.values()]
+        if self.config.contacts:
+            return tuple(s for s in self.config.contacts if s in current)
+        return tuple(current)
+
+    def _release(self, ctl: Any, surfaces: tuple[str, ...]) -> None:
+        for s in surfaces:
+            if ctl.solver.has_contact(s):
+                ctl.solver.contact(s).set_dof((0.0,) * 6)
+
+    def _restore(self, ctl: Any, surfaces: tuple[str, ...]) -> None:
+        for s in surfaces:
+            spec = next((c for c in ctl.contacts.values() if c.robot_surface == s), None)
+            if spec is not None and ctl.solver.has_contact(s):
+                ctl.solver.remove_contact(s)
+                ctl.solver.add_contact(spec)
+
+    # -- reference and gain ------------------------------------------------------------------
+    def _stiffness(self, surface: str) -> dict[str, Any]:
+        m = self.config.model
+        out = {"Kfp": m.Kfp, "Kfd": m.Kfd, "Ktp": m.Ktp, "Ktd": m.Ktd}
+        over = m.per_contact.get(surface)
+        if over is not None:
+            out.update({k: getattr(over, k) for k in out if getattr(over, k) is not None})
+        return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+
+    def _w(self, surface: str) -> tuple[np.ndarray, np.ndarray]:
+        if surface in self.W_override:
+            return self.W_override[surface]
+        w = self.config.W
+        force, moment = w.force, w.moment
+        over = w.per_contact.get(surface)
+        if over is not None:
+            force = over.force if over.force is not None else force
+            moment = over.moment if over.moment is not None else moment
+        return np.broadcast_to(np.asarray(force, float), (3,)).copy(), np.broadcast_to(np.asarray(moment, float), (3,)).copy()
+
+    def _q_contact(self, surface: str) -> list[Any]:
+        q = self.config.Q
+        base = {k: getattr(q.contact, k) for k in ("position", "orientation", "velocity", "angular_velocity")}
+        over = q.per_contact.get(surface)
+        if over is not None:
+            base.update({k: getattr(over, k) for k in base if getattr(over, k) is not None})
+        s = self.Q_scale["contact"]
+        return [np.asarray(base[k], float) * s for k in ("position", "orientation", "velocity", "angular_velocity")]
+
+    def world_wrench(self, ctl: Any, surface: str) -> tuple[np.ndarray, np.ndarray]:
+        """Measured wrench on the robot at ``surface``, world axes (about the surface origin)."""
+        w = ctl.measured_wrench(surface)
+        if w is None:
+            raise ConfigError(f"{self.name}: surface '{surface}' has no force sensor; the balance needs one per contact")
+        f, t = np.asarray(w[0], float), np.asarray(w[1], float)
+        if self.config.force_noise > 0:
+            f = f + self._rng.normal(0.0, self.config.force_noise, 3)
+        if self.config.torque_noise > 0:
+            t = t + self._rng.normal(0.0, self.config.torque_noise, 3)
+        R = ctl.real.frame_pose(surface)[0]
+        return R @ f, R @ t
+
+    def capture(self, ctl: Any) -> None:
+        """Take the current state and wrenches as the reference; recompute the gain."""
+        t0 = time.perf_counter()
+        surfaces = self.active
+        real = ctl.real
+        R, _ = _base_state(real)
+        com = real.com().copy()
+        contacts = []
+        kin = {}
+        for s in surfaces:
+            p, R_cb, _pd, _w = self.contact_tasks[s].com_frame_state()
+            f, t = self.world_wrench(ctl, s)
+            k = self._stiffness(s)
+            contacts.append(ContactModel(position=p, orientation=R_cb, Kfp=k["Kfp"], Kfd=k["Kfd"], Ktp=k["Ktp"], Ktd=k["Ktd"], force=f, moment=t, name=s))
+            kin[s] = (p.copy(), R_cb.copy())
+        inertia = _body_inertia(real, R)
+        model = ReducedModel(mass=real.mass, inertia=inertia, contacts=contacts, base_orientation=R, com=com)
+        A, B = model.linearize()
+        wf = [self._w(s)[0] for s in surfaces]
+        wt = [self._w(s)[1] for s in surfaces]
+        trade = TradeOff(model, w_force=wf, w_moment=wt)
+        qc = self.config.Q.com
+        sc = self.Q_scale["com"]
+        Q = state_weights([np.asarray(getattr(qc, k), float) * sc for k in ("position", "orientation", "velocity", "angular_velocity")],
+                          [self._q_contact(s) for s in surfaces])
+        P = input_weights(np.asarray(self.config.P, float), len(surfaces))
+        sol = lqr_solve(trade.A_y, trade.B_y, trade.Q_y(Q), P, form=self.config.lqr, dt=ctl.dt)
+        self.model, self.trade, self.K = model, trade, sol.K
+        self.reference = {"com": com, "R": R, "kin": kin, "time": ctl.time, "surfaces": surfaces}
+        self.com_task.set_target(ctl.robot.com())
+        self.base_task.reset()
+        self.gain_ms = (time.perf_counter() - t0) * 1e3
+        self.gain_method = sol.method
+        self.gain_count += 1
+        self.captured = True
+        self._release(ctl, surfaces)
+        ctl.com_reference = com.copy()
+        ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(surfaces), "gain_ms": self.gain_ms, "method": sol.method})
+        ctl.summary_sections["balance"] = {"gain_ms": self.gain_ms, "gain_method": sol.method, "captures": self.gain_count,
+                                           "contacts": list(surfaces), "nx": model.nx}
+
+    def x_delta(self, ctl: Any) -> np.ndarray:
+        """x^Δ of SPEC §3: CoM/base from the observed robot, contacts from the kinematic robot."""
+        ref_ = self.reference
+        real = ctl.real
+        R, w = _base_state(real)
+        x = np.zeros(self.model.nx)
+        x[0:3] = real.com() - ref_["com"]
+        x[3:6] = _theta(R @ ref_["R"].T)
+        x[6:9] = real.com_velocity()
+        x[9:12] = w
+        for i, s in enumerate(ref_["surfaces"]):
+            p, R_cb, pd, wcb = self.contact_tasks[s].com_frame_state()
+            p0, R0 = ref_["kin"][s]
+            o = 12 + 12 * i
+            x[o:o + 3] = p - p0
+            x[o + 3:o + 6] = _theta(R_cb @ R0.T)
+            x[o + 6:o + 9] = pd
+            x[o + 9:o + 12] = wcb
+        return x
+
+    def z_delta(self, ctl: Any) -> np.ndarray:
+        R, _ = _base_state(ctl.real)
+        forces, moments = zip(*(self.world_wrench(ctl, s) for s in self.reference["surfaces"]))
+        return z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
+
+    # -- lifecycle -----------------------------------------------------------------------------
+    def _sync_contacts(self, ctl: Any) -> bool:
+        """Follow the controller's contact set; True when it changed (a new reference is due)."""
+        wanted = self.wanted_contacts(ctl)
+        if wanted == self.active:
+            return False
+        for s in [s for s in self.active if s not in wanted]:
+            self.remove_task(ctl, self.contact_tasks.pop(s))
+        for s in [s for s in wanted if s not in self.active]:
+            self.contact_tasks[s] = self.add_task(ctl, ctl.new_task("contact_acceleration", f"{self.name}_{s}", {"surface": s, "weight": self.config.contact_weight}))
+        self._restore(ctl, tuple(s for s in self.active if s not in wanted))
+        self.active = wanted
+        return True
+
+    def run(self, ctl: Any) -> bool:
+        cfg = self.config
+        self.elapsed += ctl.dt
+        changed = self._sync_contacts(ctl)
+        if changed and self.captured:
+            self.capture(ctl)
+        if not self.captured:
+            speed = float(np.linalg.norm(ctl.real.com_velocity()))
+            self.still_time = self.still_time + ctl.dt if speed < cfg.reference.velocity_threshold else 0.0
+            for task in self.contact_tasks.values():
+                task.set_world_acceleration(np.zeros(3), np.zeros(3))
+            if self.active and (self.still_time >= cfg.reference.settle_time or self.elapsed >= cfg.reference.timeout):
+                self.capture(ctl)
+        if self.captured and self.enabled:
+            self._control(ctl)
+        elif self.captured:
+            for task in self.contact_tasks.values():
+                task.set_world_acceleration(np.zeros(3), np.zeros(3))
+        if cfg.duration is not None and self.elapsed >= cfg.duration:
+            self.output("OK")
+            return True
+        return False
+
+    def _control(self, ctl: Any) -> None:
+        x = self.x_delta(ctl)
+        z = self.z_delta(ctl)
+        y = self.trade.y(x, z)
+        u = -self.K @ y
+        if self.config.max_acceleration is not None:
+            u = np.clip(u, -self.config.max_acceleration, self.config.max_acceleration)
+        com_acc = self.com_task.desired_acceleration()
+        base_wdot = self.base_task.desired_acceleration()
+        for i, s in enumerate(self.reference["surfaces"]):
+            self.contact_tasks[s].set_com_frame_acceleration(u[6 * i:6 * i + 3], u[6 * i + 3:6 * i + 6], com_acc, base_wdot)
+        fref, tref = self.model.reference_wrenches()
+        ctl.publish("balance/x", x)
+        ctl.publish("balance/z", z)
+        ctl.publish("balance/y", y)
+        ctl.publish("balance/u", u)
+        for i, s in enumerate(self.reference["surfaces"]):
+            f, t = self.world_wrench(ctl, s)
+            ctl.publish(f"balance/{s}/force", f)
+            ctl.publish(f"balance/{s}/moment", t)
+            ctl.publish(f"balance/{s}/force_ref", fref[i])
+            ctl.publish(f"balance/{s}/moment_ref", tref[i])
+
+    def teardown(self, ctl: Any) -> None:
+        self._restore(ctl, self.active)
+        if getattr(ctl, "balance", None) is self:
+            ctl.balance = None
+
+    # -- live tuning (panel) -------------------------------------------------------------------
+    def set_w(self, surface: str, force: np.ndarray, moment: np.ndarray) -> None:
+        self.W_override[surface] = (np.asarray(force, float), np.asarray(moment, float))
+
+    def recompute(self, ctl: Any) -> float:
+        """Recompute the gain around the current reference (after a tuning change) [ms]."""
+        if self.captured:
+            self.capture(ctl)
+        return self.gain_ms
+
+
+def _base_state(model: Any) -> tuple[np.ndarray, np.ndarray]:
+    """(R world <- base, ω [rad/s] world) of the free-flyer."""
+    R = pin.Quaternion(np.asarray(model.q[3:7])).toRotationMatrix()
+    return R, R @ model.v[3:6]
+
+
+def _body_inertia(model: Any, R: np.ndarray) -> np.ndarray:
+    """Composite rigid-body inertia about the CoM in base axes [kg.m^2] (the reduced model's I)."""
+    pin.ccrba(model.model, model.data, model.q, model.v)
+    Ig = model.data.Ig.inertia  # world-aligned, about the CoM
+    return R.T @ Ig @ R
+
+
+STATES = {"CompliantBalance": CompliantBalance}
