@@ -61,7 +61,7 @@ class Controller(FsmHost):
         self.substeps = int(round(cfg.timestep / cfg.simulation.timestep))
         self.robot = RobotModel(self.module)
         self.real = RobotModel(self.module)
-        self.q = self.robot.half_sitting_q()
+        self.q = self.robot.standing_q()
         self.v = np.zeros(self.robot.nv)
         self.qdd = np.zeros(self.robot.nv)
         self.tau = np.zeros(self.robot.nv - 6)

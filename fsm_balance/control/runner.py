@@ -12,10 +12,12 @@ import sys
 import time as _time
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fsm_balance.config.loader import load_scenario
-from fsm_balance.control.controller import Controller
+
+if TYPE_CHECKING:  # the controller imports MuJoCo: only after the scenario validated
+    from fsm_balance.control.controller import Controller
 
 log = logging.getLogger("fsm_balance.run")
 
@@ -110,6 +112,8 @@ def summary_of(ctl: Controller, wall: float) -> dict[str, Any]:
 
 def run_scenario(options: RunOptions) -> int:
     scenario = load_scenario(options.config, options.overrides)
+    from fsm_balance.control.controller import Controller
+
     recorder = None
     log_path: Path | None = None
     if options.write_log:

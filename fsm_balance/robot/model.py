@@ -236,6 +236,43 @@ class RobotModel:
             self._half_sitting = self._compute_half_sitting()
         return self._half_sitting.copy()
 
+    def standing_q(self) -> Array:
+        """:meth:`half_sitting_q` with the CoM moved above the feet midpoint, soles kept in place.
+
+        The initial configuration of a run: HalfSitting holds the CoM above the feet, so the
+        robot starts there instead of travelling ~2 cm after the first tick. Solved by
+        Gauss–Newton on (sole poses fixed, CoM x-y at the feet midpoint) with the smallest
+        joint change from the stance.
+        """
+        if getattr(self, "_standing", None) is None:
+            self._standing = self._compute_standing()
+        return self._standing.copy()
+
+    def _compute_standing(self) -> Array:
+        model, data = self.model, self.model.createData()
+        q = self.half_sitting_q()
+        feet = list(self.module.config.feet) or list(self.module.config.level_soles)
+        if not feet:
+            return q
+        pin.framesForwardKinematics(model, data, q)
+        fids = [self.frame_id(f) for f in feet]
+        targets = [data.oMf[f].copy() for f in fids]
+        mid = np.mean([t.translation[:2] for t in targets], axis=0)
+        for _ in range(30):
+            pin.computeJointJacobians(model, data, q)
+            pin.updateFramePlacements(model, data)
+            com = pin.centerOfMass(model, data, q)
+            rows = [pin.log6(data.oMf[f].actInv(t)).vector for f, t in zip(fids, targets)]
+            jacs = [pin.getFrameJacobian(model, data, f, pin.LOCAL) for f in fids]
+            Jc = pin.jacobianCenterOfMass(model, data, q)[:2]
+            A = np.vstack([*jacs, Jc])
+            b = np.concatenate([*rows, mid - com[:2]])
+            if np.linalg.norm(b) < 1e-10:
+                break
+            dq = np.linalg.pinv(A, rcond=1e-10) @ b  # minimum-norm step: smallest change
+            q = pin.integrate(model, q, dq)
+        return q
+
     def half_sitting_posture(self) -> dict[str, float]:
         """The levelled half-sitting stance by QP joint name [rad] (posture-task targets)."""
         q = self.half_sitting_q()

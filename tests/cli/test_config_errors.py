@@ -1,0 +1,75 @@
+"""Bad scenarios fail at load time with file:line, the key path and a suggestion (exit 2),
+before MuJoCo is even imported."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import pytest
+
+GOOD = """\
+robot: jvrc1
+contacts:
+  - {robot_surface: LeftFoot, env_surface: floor}
+  - {robot_surface: RightFoot, env_surface: floor}
+states:
+  Stand:
+    base: HalfSitting
+    stiffness: 5.0
+  Wait:
+    base: Pause
+    duration: 1.0
+transitions:
+  - [Stand, OK, Wait, Auto]
+"""
+
+PROBE = textwrap.dedent("""
+    import sys
+    from fsm_balance.cli import main
+    rc = main(sys.argv[1:])
+    print("MUJOCO_IMPORTED" if "mujoco" in sys.modules else "MUJOCO_NOT_IMPORTED")
+    sys.exit(rc)
+""")
+
+
+def run_cli(*args: str) -> subprocess.CompletedProcess[str]:
+    return subprocess.run([sys.executable, "-c", PROBE, *args], capture_output=True, text=True, timeout=120)
+
+
+@pytest.mark.parametrize(
+    ("replace", "by", "line", "needles"),
+    [
+        ("    stiffness: 5.0", "    stifness: 5.0", 8, ["unknown key 'stifness'", "did you mean 'stiffness'"]),
+        ("  - [Stand, OK, Wait, Auto]", "  - [Stand, OK, Wiat, Auto]", 13, ["unknown state 'Wiat'", "did you mean 'Wait'"]),
+        ("    stiffness: 5.0", "    stiffness: stiff", 8, ["expected a number", "stiffness"]),
+        ("  - {robot_surface: LeftFoot, env_surface: floor}", "  - {robot_surface: LeftFot, env_surface: floor}", 3, ["unknown surface 'LeftFot'", "did you mean 'LeftFoot'"]),
+        ("robot: jvrc1", "robot: jvrc2", 1, ["unknown robot 'jvrc2'", "did you mean 'jvrc1'"]),
+    ],
+)
+def test_bad_config_exits_2_with_file_line_and_suggestion(tmp_path: Path, replace: str, by: str, line: int, needles: list[str]) -> None:
+    text = GOOD.replace(replace, by)
+    assert text != GOOD
+    cfg = tmp_path / "bad.yaml"
+    cfg.write_text(text)
+    proc = run_cli("run", str(cfg), "--headless", "--duration", "1", "--no-log")
+    assert proc.returncode == 2, proc.stderr
+    assert f"{cfg}:{line}" in proc.stderr
+    for needle in needles:
+        assert needle in proc.stderr
+    assert "MUJOCO_NOT_IMPORTED" in proc.stdout
+
+
+def test_set_override_goes_through_validation(tmp_path: Path) -> None:
+    cfg = tmp_path / "good.yaml"
+    cfg.write_text(GOOD)
+    proc = run_cli("check", str(cfg), "--set", "solver.backend=placoo")
+    assert proc.returncode == 2
+    assert "--set solver.backend=placoo" in proc.stderr and "did you mean 'placo'" in proc.stderr
+    proc = run_cli("check", str(cfg), "--set", "states.Wait.duration=long")
+    assert proc.returncode == 2 and "expected a number" in proc.stderr
+    ok = run_cli("check", str(cfg), "--set", "states.Wait.duration=2.5")
+    assert ok.returncode == 0, ok.stderr
+    assert "MUJOCO_NOT_IMPORTED" in ok.stdout
