@@ -92,6 +92,7 @@ class Controller(FsmHost):
         self.fsm_done_time = float("inf")  # [s] when the main FSM completed
         self.summary_sections: dict[str, Any] = {}  # states add summary entries here
         self.signals: dict[str, Any] = {}  # per-tick values states publish for logs/panel
+        self.tick_hooks: list[Callable[[Controller], None]] = []  # called at the end of every tick (panel snapshot, ...)
         self.executor = Executor(scenario.library, scenario.transitions, scenario.init, step_by_step=cfg.step_by_step,
                                  on_event=self.fsm_event)  # `configs:` overrides are merged in the library
         self.register_executor(self.executor)
@@ -189,6 +190,8 @@ class Controller(FsmHost):
         self._record_metrics()
         if self.recorder is not None:
             self.recorder.record(self)
+        for hook in self.tick_hooks:
+            hook(self)
         self.metrics.tick_ms.append((_time.perf_counter() - t0) * 1e3)
 
     def _command(self, result: Any) -> None:
