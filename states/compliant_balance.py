@@ -115,6 +115,8 @@ class QConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ReferenceConfig:
+    """When to capture the reference (position mode; torque mode captures at once)."""
+
     settle_time: float = field(default=0.5, metadata=check(non_negative))  # [s] still for this long
     velocity_threshold: float = field(default=0.01, metadata=check(positive))  # [m/s] CoM speed "still"
     timeout: float = field(default=5.0, metadata=check(positive))  # [s] capture anyway after this
@@ -152,6 +154,7 @@ class CompliantBalanceConfig(StateConfig):
     max_acceleration: float | None = field(default=None, metadata=check(positive))  # [m/s^2] clamp on |u|
     constraints: ConstraintsConfig = field(default_factory=ConstraintsConfig)
     duration: float | None = field(default=None, metadata=check(positive))  # [s] complete after; None: never
+    contact_feedback: Literal["control", "measured"] = "control"  # contact kinematics: the QP robot (thesis fig. 3.7) or the observed one
     enabled: bool = True
 
 
@@ -251,7 +254,7 @@ class CompliantBalance(State):
         contacts = []
         kin = {}
         for s in surfaces:
-            p, R_cb, _pd, _w = self.contact_tasks[s].com_frame_state()
+            p, R_cb, _pd, _w = self._contact_state(ctl, s)
             f, t = self.world_wrench(ctl, s)
             k = self._stiffness(s)
             contacts.append(ContactModel(position=p, orientation=R_cb, Kfp=k["Kfp"], Kfd=k["Kfd"], Ktp=k["Ktp"], Ktd=k["Ktd"], force=f, moment=t, name=s))
@@ -282,6 +285,12 @@ class CompliantBalance(State):
         ctl.summary_sections["balance"] = {"gain_ms": self.gain_ms, "gain_method": sol.method, "captures": self.gain_count,
                                            "contacts": list(surfaces), "nx": model.nx}
 
+    def _contact_state(self, ctl: Any, surface: str) -> tuple[np.ndarray, ...]:
+        """(p, R_cb, ṗ, ω_cb) of a contact relative to the CoM, base axes (eq. 5.1–5.4)."""
+        if self.config.contact_feedback == "measured" and ctl.control_mode == "position":
+            return self.contact_tasks[surface].com_frame_state(ctl.real)
+        return self.contact_tasks[surface].com_frame_state()
+
     def x_delta(self, ctl: Any) -> np.ndarray:
         """x^Δ of SPEC §3: CoM/base from the observed robot, contacts from the kinematic robot."""
         ref_ = self.reference
@@ -293,7 +302,7 @@ class CompliantBalance(State):
         x[6:9] = real.com_velocity()
         x[9:12] = w
         for i, s in enumerate(ref_["surfaces"]):
-            p, R_cb, pd, wcb = self.contact_tasks[s].com_frame_state()
+            p, R_cb, pd, wcb = self._contact_state(ctl, s)
             p0, R0 = ref_["kin"][s]
             o = 12 + 12 * i
             x[o:o + 3] = p - p0
@@ -319,12 +328,24 @@ class CompliantBalance(State):
             self.contact_tasks[s] = self.add_task(ctl, ctl.new_task("contact_acceleration", f"{self.name}_{s}", {"surface": s, "weight": self.config.contact_weight}))
         self._restore(ctl, tuple(s for s in self.active if s not in wanted))
         self.active = wanted
+        if ctl.control_mode == "torque":  # compliant feet move: no rigid kinematic rows in torque mode
+            self._release(ctl, wanted)
         return True
+
+    def _feed_measured_wrenches(self, ctl: Any) -> None:
+        """Torque mode: the floating-base equation uses the F/T wrenches of the balanced contacts
+        (eq. 3.16 with the measured F_B), not free wrench variables a rigid-contact QP would pick."""
+        for s in self.active:
+            w = ctl.measured_wrench(s)
+            if w is not None and ctl.solver.has_contact(s):
+                ctl.solver.contact(s).measured_wrench = np.concatenate([np.asarray(w[0], float), np.asarray(w[1], float)])
 
     def run(self, ctl: Any) -> bool:
         cfg = self.config
         self.elapsed += ctl.dt
         changed = self._sync_contacts(ctl)
+        if ctl.control_mode == "torque":
+            self._feed_measured_wrenches(ctl)
         if changed and self.captured:
             self.capture(ctl)
         if not self.captured:
@@ -332,7 +353,10 @@ class CompliantBalance(State):
             self.still_time = self.still_time + ctl.dt if speed < cfg.reference.velocity_threshold else 0.0
             for task in self.contact_tasks.values():
                 task.set_world_acceleration(np.zeros(3), np.zeros(3))
-            if self.active and (self.still_time >= cfg.reference.settle_time or self.elapsed >= cfg.reference.timeout):
+            # torque mode: nothing else holds a robot on compliant contacts (a rigid-contact QP
+            # fights them, thesis §4.3.1), so the reference is the starting state
+            settled = self.still_time >= cfg.reference.settle_time or ctl.control_mode == "torque"
+            if self.active and (settled or self.elapsed >= cfg.reference.timeout):
                 self.capture(ctl)
         if self.captured and self.enabled:
             self._control(ctl)

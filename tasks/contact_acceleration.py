@@ -90,9 +90,10 @@ class ContactAccelerationTask(FrameTask):
         lin, ang = com_frame_to_world(self.model, self.frame, pddot_b, wdot_cb, com_acc, base_wdot)
         self.set_world_acceleration(lin, ang)
 
-    def com_frame_state(self) -> tuple[Array, Array, Array, Array]:
-        """This surface's (p, R_cb, ṗ, ω_cb) relative to the robot's CoM, base axes (eq. 5.1–5.4)."""
-        return com_frame_state(self.model, self.frame)
+    def com_frame_state(self, model: RobotModel | None = None) -> tuple[Array, Array, Array, Array]:
+        """This surface's (p, R_cb, ṗ, ω_cb) relative to the CoM, base axes (eq. 5.1–5.4), on the
+        task's robot or on ``model`` (e.g. the observed robot)."""
+        return com_frame_state(self.model if model is None else model, self.frame)
 
     def compute(self) -> None:
         # the pose targets are irrelevant with zero gains; keep them at the current pose

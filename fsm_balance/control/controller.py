@@ -65,6 +65,7 @@ class Controller(FsmHost):
         self.v = np.zeros(self.robot.nv)
         self.qdd = np.zeros(self.robot.nv)
         self.tau = np.zeros(self.robot.nv - 6)
+        self.v_ref: np.ndarray | None = None  # α_r of eq. 3.21 (torque mode)
         self.robot.update(self.q, self.v)
         self.sim = Simulator(self.module, cfg.simulation, cfg.environment, list(cfg.perturbations), self.q)
         self.observer: Observer = observer or GroundTruthObserver()
@@ -200,9 +201,19 @@ class Controller(FsmHost):
             self.q = pin.integrate(self.robot.model, self.q, self.v * self.dt)
             self.sim.set_joint_targets(self.q, self.v)
         else:
-            self.v_ref = getattr(self, "v_ref", self.v.copy()) + self.qdd * self.dt
+            self._integrate_reference_velocity()
             tau = self.solver.torque_command(self.q, self.v, self.qdd, result, self.v_ref)
             self.sim.set_joint_torques(tau)
+
+    def _integrate_reference_velocity(self) -> None:
+        """α_r of eq. 3.21: integrated from the QP's q̈, leaking towards the measured α with the
+        solver's ``passivity_time_constant`` so an unmodelled motion (pads) cannot wind it up."""
+        leak = self.config.solver.passivity_time_constant
+        if self.v_ref is None or leak <= 0.0:
+            self.v_ref = self.v + self.qdd * self.dt
+            return
+        self.v_ref = self.v_ref + self.qdd * self.dt
+        self.v_ref += (self.v - self.v_ref) * min(1.0, self.dt / leak)
 
     def _check_sim(self) -> None:
         state = self.sim.health()

@@ -115,6 +115,33 @@ class Metrics:
             "late_ticks": self.late_ticks,
         }
 
+    def push_recovery(self, pushes: list[dict[str, Any]], threshold: float = 0.003) -> list[dict[str, Any]]:
+        """Per push: peak CoM error until the next push, and how long until the error is back
+        under ``threshold`` [m] for good (None if it never settles before the next push)."""
+        if not self.com_errors:
+            return []
+        t = np.array([e[0] for e in self.com_errors])
+        err = np.array([e[1] for e in self.com_errors])
+        out = []
+        starts = [float(p["time"]) for p in pushes]
+        for i, p in enumerate(pushes):
+            t0 = starts[i]
+            t1 = starts[i + 1] if i + 1 < len(starts) else float("inf")
+            window = (t >= t0) & (t < t1)
+            if not window.any():
+                continue
+            tw, ew = t[window], err[window]
+            above = np.nonzero(ew >= threshold)[0]
+            if above.size == 0:
+                settle: float | None = 0.0
+            elif above[-1] + 1 < tw.size:
+                settle = float(tw[above[-1] + 1] - t0)
+            else:
+                settle = None
+            out.append({"time": t0, "force": p.get("force"), "body": p.get("body"), "com_error_peak": float(ew.max()),
+                        "settle_time": settle, "threshold": threshold, "window_end": float(tw[-1])})
+        return out
+
     def contact_summary(self) -> dict[str, dict[str, Any]]:
         return {name: s.as_dict() for name, s in sorted(self.contacts.items())}
 

@@ -104,6 +104,7 @@ def summary_of(ctl: Controller, wall: float) -> dict[str, Any]:
         "qp_failures": ctl.qp_failures,
         "pushes": len(ctl.pushes),
         "push_log": ctl.pushes,
+        "push_recovery": m.push_recovery(ctl.pushes),
         "timing": m.timing(ctl.time),
         "log": str(ctl.log_path) if getattr(ctl, "log_path", None) else None,
         "extra": ctl.summary_extra(),
@@ -130,7 +131,7 @@ def run_scenario(options: RunOptions) -> int:
         host = resolve_host(options.host)
         panel = Panel(ctl, host=host, port=options.port)
         panel.start()
-        print(f"panel: http://{host}:{options.port}", flush=True)
+        print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one)
     realtime = (not options.headless) if options.realtime is None else options.realtime
     end_time = options.duration
     if end_time is None and options.headless:
@@ -158,6 +159,12 @@ def run_scenario(options: RunOptions) -> int:
                 next_tick += ctl.dt
                 if _time.perf_counter() - next_tick > 1.0:  # far behind (debugger, suspend): re-anchor
                     next_tick = _time.perf_counter()
+            if panel is not None and panel.take_reset():  # the panel's Reset: the scenario from its initial state
+                ctl = Controller(scenario, recorder=recorder)
+                ctl.log_path = log_path
+                panel.attach(ctl)
+                next_tick = _time.perf_counter()
+                continue
             if panel is not None and panel.paused:
                 _time.sleep(0.02)
                 next_tick = _time.perf_counter()

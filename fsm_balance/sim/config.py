@@ -115,6 +115,7 @@ class FloorConfig:
     thickness: float = field(default=0.05, metadata=check(positive))
     mass: float = field(default=1.0, metadata=check(positive))  # [kg] per pad
     friction: float = field(default=1.0, metadata=check(positive))  # sliding friction coefficient
+    preload: bool = True  # start with the pads deflected under the robot's weight (shared equally), robot lowered
 
     _PAD_KEYS = ("linear_stiffness", "linear_damping", "angular_stiffness", "angular_damping")
 

@@ -184,6 +184,7 @@ class Simulator:
         mujoco.mj_resetData(self.model, self.data)
         info = self.info
         self.data.qpos[:] = qpos_from_pinocchio(self.model, info, q)
+        self._preload_floor_pads()
         if v is not None:
             v = np.asarray(v, dtype=float)
             if v.shape != (info.layout.nv,):
@@ -211,6 +212,19 @@ class Simulator:
         self._base_z0 = float(self.data.qpos[info.free_qpos_adr + 2])
         self._base_up0 = self._root_rotation()[2, :].copy()  # world z in the base frame at reset
         self._wall0 = _time.perf_counter()
+
+    def _preload_floor_pads(self) -> None:
+        """Deflect the floor pads by the robot's weight (shared equally) and lower the robot as
+        much, so a run starts near the loaded equilibrium instead of dropping onto the pads."""
+        floor = self.environment.floor
+        pads = [p for p in self.info.pads.values() if p.support == "floor"]
+        if not pads or not floor.preload:
+            return
+        weight = self.mass * 9.81 / len(pads)  # [N] per pad
+        deflection = min(weight / float(p.stiffness[2]) for p in pads)  # [m] along the pads' z (up)
+        for p in pads:
+            self.data.qpos[p.qpos_adr[2]] = -weight / float(p.stiffness[2])
+        self.data.qpos[self.info.free_qpos_adr + 2] -= deflection
 
     def set_joint_targets(self, q_ref: np.ndarray, v_ref: np.ndarray | None = None) -> None:
         """Position mode: servo references for the QP joints, a full pinocchio q/v or joints only.

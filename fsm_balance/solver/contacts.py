@@ -14,7 +14,9 @@ contract), constrained by ``f_z ≥ min_force``, an inscribed 4-sided friction p
 ``|f_x|, |f_y| ≤ (μ/√2) f_z`` and, optionally, the CoP inside the surface rectangle
 ``|τ_x| ≤ (W/2) f_z``, ``|τ_y| ≤ (L/2) f_z``. Forces act even on ``dof`` = 0 axes: a contact
 with dof all zeros has no kinematic constraint but still pushes (compliant contacts whose motion
-is commanded by acceleration tasks, thesis §3.3.2).
+is commanded by acceleration tasks, thesis §3.3.2). A contact given a ``measured_wrench`` has no
+wrench variable: the measured wrench enters the floating-base equation as a known external
+force (eq. 3.16's F_B from the F/T sensors), which is what a compliant contact really applies.
 """
 
 from __future__ import annotations
@@ -74,6 +76,7 @@ class Contact:
     cop: bool = True
     stiffness: float = 0.0  # [1/s^2]
     damping: float = 0.0  # [1/s]
+    measured_wrench: Array | None = None  # (6,) torque mode: known wrench (surface frame) instead of a variable
 
     def __post_init__(self) -> None:
         if len(self.dof) != 6 or _binary_dof(tuple(float(d) for d in self.dof)):

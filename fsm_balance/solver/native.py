@@ -106,7 +106,7 @@ class NativeBackend:
         nv = self.model.nv
         out = {"qdd": slice(0, nv)}
         if self.torque_mode:
-            for i, c in enumerate(contacts):
+            for i, c in enumerate(_variable(contacts)):
                 out[f"wrench/{c.surface}"] = slice(nv + 6 * i, nv + 6 * i + 6)
         return out
 
@@ -114,7 +114,7 @@ class NativeBackend:
         """Assemble the matrices of this tick (pure: reads the model, tasks and contacts only)."""
         m, cfg = self.model, self.config
         nv = m.nv
-        nf = 6 * len(contacts) if self.torque_mode else 0
+        nf = 6 * len(_variable(contacts)) if self.torque_mode else 0
         n = nv + nf
         H = np.zeros((n, n))
         g = np.zeros(n)
@@ -141,9 +141,12 @@ class NativeBackend:
 
         if self.torque_mode:
             M, h = m.mass_matrix(), m.nonlinear_effects()
+            for c in contacts:
+                if c.measured_wrench is not None:
+                    h = h - c.local_jacobian(m).T @ np.asarray(c.measured_wrench, dtype=float)
             T = np.zeros((nv, n))  # generalized forces τ_full = T x + h
             T[:, :nv] = M
-            for i, c in enumerate(contacts):
+            for i, c in enumerate(_variable(contacts)):
                 fs = slice(nv + 6 * i, nv + 6 * i + 6)
                 T[:, fs] = -c.local_jacobian(m).T
                 Gf, hf = c.wrench_inequalities()
@@ -187,11 +190,20 @@ class NativeBackend:
         qdd = x[:nv].copy()
         if not self.torque_mode:
             return qdd, None, None
-        wrenches = {c.surface: x[qp.layout[f"wrench/{c.surface}"]].copy() for c in contacts}
+        wrenches = {
+            c.surface: x[qp.layout[f"wrench/{c.surface}"]].copy() if c.measured_wrench is None
+            else np.asarray(c.measured_wrench, dtype=float).copy()
+            for c in contacts
+        }
         tau = self.model.mass_matrix() @ qdd + self.model.nonlinear_effects()
         for c in contacts:
             tau -= c.local_jacobian(self.model).T @ wrenches[c.surface]
         return qdd, tau[6:], wrenches
+
+
+def _variable(contacts: list[Contact]) -> list[Contact]:
+    """Contacts whose wrench is a QP variable (not a measured, known one)."""
+    return [c for c in contacts if c.measured_wrench is None]
 
 
 def solve_qp(qp: QPProblem, solver: str) -> Array:

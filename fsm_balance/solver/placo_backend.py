@@ -101,7 +101,8 @@ class _Binding:
 @dataclass
 class _ContactBinding:
     frame_task: Any
-    contact: Any = None  # PlaCo Contact6D (torque mode)
+    contact: Any = None  # PlaCo Contact6D (torque mode), or an ExternalWrenchContact (measured wrench)
+    external: bool = False
 
 
 class PlacoBackend:
@@ -257,8 +258,24 @@ class PlacoBackend:
         accel = contact.stabilization(self.model)
         pos.ddtarget_world = accel[:3]
         ori.domega_world = accel[3:]
-        if binding.contact is not None:
+        if self.torque_mode:
+            self._sync_wrench_kind(contact, binding)
+        if binding.contact is not None and not binding.external:
             self._configure_contact(binding.contact, contact)
+
+    def _sync_wrench_kind(self, contact: Contact, binding: _ContactBinding) -> None:
+        """A measured wrench is a PlaCo ExternalWrenchContact (known, local frame), else a planar contact."""
+        measured = contact.measured_wrench is not None
+        if measured != binding.external:
+            if binding.contact is not None:
+                self.solver.remove_contact(binding.contact)
+            if measured:
+                binding.contact = self.solver.add_external_wrench_contact(contact.surface, "local")
+            else:
+                binding.contact = self.solver.add_planar_contact(binding.frame_task)
+            binding.external = measured
+        if measured:
+            binding.contact.w_ext = np.asarray(contact.measured_wrench, dtype=float)
 
     # ---- solving -------------------------------------------------------------------------
     def solve(self, tasks: list[Task], contacts: list[Contact]) -> tuple[Array, Array | None, dict[str, Array] | None]:

@@ -81,7 +81,8 @@ class SolverConfig:
     )  # weight of ‖τ‖² (torque; PlaCo's default 1e-3)
     contact_stiffness: float = field(default=0.0, metadata=check(non_negative))  # [1/s^2] Baumgarte of new contacts
     contact_damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] Baumgarte of new contacts
-    passivity_gain: float = field(default=10.0, metadata=check(non_negative))  # λ of eq. 3.21 [1/s]
+    passivity_gain: float = field(default=1.0, metadata=check(non_negative))  # λ of eq. 3.21 [1/s] (10 chatters on pads at 5 ms)
+    passivity_time_constant: float = field(default=0.05, metadata=check(non_negative))  # [s] α_r leaks to α (0: α_r = α + q̈ dt)
     base_bound: float = field(default=1e6, metadata=check(positive))  # |q̈_base| bound (eq. 3.9–3.10)
     posture: PostureTaskDefaults = field(default_factory=lambda: PostureTaskDefaults())  # the FSM's posture task
 

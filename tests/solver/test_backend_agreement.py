@@ -88,3 +88,37 @@ def test_native_and_placo_agree(module: object, task_types: dict[str, type[Task]
     assert placo.wrenches.keys() == native.wrenches.keys()
     for surface, w in native.wrenches.items():
         np.testing.assert_allclose(placo.wrenches[surface], w, atol=WRENCH_TOL, rtol=0.0, err_msg=surface)
+
+
+def _measured_problem(model: RobotModel, types: dict[str, type[Task]], backend: str) -> tuple[SolveResult, dict[str, np.ndarray]]:
+    """Torque mode, both feet free (dof 0) with known wrenches, as CompliantBalance runs it."""
+    solver = standing_solver(model, types, backend=backend, control_mode="torque")
+    measured = {"LeftFoot": np.array([3.0, -2.0, 290.0, 1.5, 4.0, 0.2]), "RightFoot": np.array([-1.0, 2.5, 320.0, -2.0, 6.0, -0.1])}
+    for foot, w in measured.items():
+        c = solver.contact(foot)
+        c.set_dof((0.0,) * 6)
+        c.measured_wrench = w
+    solver.add_task(make_task(types, "transform", "surface: LeftFoot\nweight: 1000\nstiffness: 0\ndamping: 0", model, "lf"))
+    solver.add_task(make_task(types, "transform", "surface: RightFoot\nweight: 1000\nstiffness: 0\ndamping: 0", model, "rf"))
+    rng = np.random.default_rng(2)
+    q, v = model.q.copy(), rng.normal(0.0, 0.2, model.nv)
+    model.update(q, v)
+    result = solver.solve()
+    assert result.success, result.message
+    return result, measured
+
+
+def test_measured_wrench_contacts_agree_and_balance_the_base(module: object, task_types: dict[str, type[Task]]) -> None:
+    native, measured = _measured_problem(RobotModel(module), task_types, "native")  # type: ignore[arg-type]
+    model = RobotModel(module)  # type: ignore[arg-type]
+    placo, _ = _measured_problem(model, task_types, "placo")
+    np.testing.assert_allclose(placo.qdd, native.qdd, atol=QDD_TOL, rtol=0.0)
+    np.testing.assert_allclose(placo.tau, native.tau, atol=WRENCH_TOL, rtol=0.0)
+    for foot, w in measured.items():
+        np.testing.assert_array_equal(native.wrenches[foot], w)
+    # the floating base is driven by the known wrenches: M_B q̈ + h_B = Σ J_Bᵀ f_measured
+    generalized = model.mass_matrix() @ native.qdd + model.nonlinear_effects()
+    for foot, w in measured.items():
+        generalized -= Contact.at_current_pose(model, foot).local_jacobian(model).T @ w
+    np.testing.assert_allclose(generalized[:6], 0.0, atol=1e-6)
+    np.testing.assert_allclose(generalized[6:], native.tau, atol=1e-6)
