@@ -1,6 +1,7 @@
 """Load a scenario: YAML (+ ``--set`` overrides) → validated :class:`Scenario`, before any physics.
 
-Order: parse with line marks, apply ``--set dotted.path=value`` overrides, read the robot
+Order: parse with line marks, apply ``--set dotted.path=value`` overrides, merge the
+``robots: {<robot>: {...}}`` section of the selected robot (then the overrides again), read the robot
 module and the plugin folders (``StatesPaths``, ``TasksPaths``, relative to the YAML file),
 then build every section strictly against the names they may refer to (robot surfaces,
 bodies, joints, environment surfaces, states, task types). Any error names file:line.
@@ -15,12 +16,12 @@ from typing import Any
 
 from fsm_balance.config.schema import ScenarioConfig
 from fsm_balance.config.strict import NameContext, build
-from fsm_balance.config.yaml_io import MarkedMap, apply_override, load_yaml
-from fsm_balance.errors import ConfigError, Mark, PluginError, TypeMismatchError
+from fsm_balance.config.yaml_io import MarkedMap, apply_override, deep_merge, load_yaml
+from fsm_balance.errors import ConfigError, Mark, PluginError, TypeMismatchError, UnknownNameError
 from fsm_balance.fsm.executor import StateLibrary, Transition
 from fsm_balance.fsm.loader import build_library, check_init, parse_transitions
 from fsm_balance.plugins import Registry, load_registry
-from fsm_balance.robot.module import RobotModule, load_robot_module
+from fsm_balance.robot.module import RobotModule, available_robots, load_robot_module
 from fsm_balance.sim.config import EnvironmentConfig, environment_surfaces
 
 
@@ -57,6 +58,36 @@ def _paths(tree: MarkedMap, key_name: str, base: Path) -> list[Path]:
     return out
 
 
+def _merge_robot_section(tree: MarkedMap, robot_name: str, overrides: list[str]) -> MarkedMap:
+    """mc_rtc's robot-specific sections: ``robots: {talos: {...}}`` is deep-merged into the
+    scenario when ``robot`` is ``talos`` (tuning per robot in one file); ``--set`` still wins."""
+    sections = tree.get("robots")
+    if sections is None:
+        return tree
+    if not isinstance(sections, MarkedMap):
+        raise TypeMismatchError("expected a mapping of robot name -> scenario keys", mark=tree.mark_of("robots"), path="robots")
+    key_name = Path(robot_name).name
+    known = set(available_robots())
+    for name in sections:
+        if name not in known and name != key_name:
+            raise UnknownNameError("robot", str(name), sorted(known), mark=sections.mark_of(name), path=f"robots.{name}")
+    merged = MarkedMap(mark=tree.mark)
+    for k, v in tree.items():
+        if k != "robots":
+            merged[k] = v
+            merged.key_marks[k] = tree.mark_of(k)
+    if key_name in sections:
+        section = sections[key_name]
+        if not isinstance(section, MarkedMap):
+            raise TypeMismatchError("expected a mapping of scenario keys", mark=sections.mark_of(key_name), path=f"robots.{key_name}")
+        if "robot" in section or "robots" in section:
+            raise ConfigError("a robot section cannot set 'robot' or 'robots'", mark=sections.mark_of(key_name), path=f"robots.{key_name}")
+        merged = deep_merge(merged, section)
+        for assignment in overrides:  # command-line overrides apply last
+            apply_override(merged, assignment)
+    return merged
+
+
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     """Parse, override, validate. Raises a :class:`~fsm_balance.errors.ConfigError` subclass."""
     yaml_path = Path(path)
@@ -71,6 +102,7 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     robot_name = tree.get("robot", "jvrc1")
     if not isinstance(robot_name, str):
         raise TypeMismatchError("expected a robot module name or folder", mark=tree.mark_of("robot"), path="robot")
+    tree = _merge_robot_section(tree, robot_name, overrides)
     robot_ref = robot_name if "/" not in robot_name else str((base / robot_name).resolve())
     module = load_robot_module(robot_ref, mark=tree.mark_of("robot"))
 

@@ -2,7 +2,7 @@
 
 Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``perturbations``,
 ``StatesPaths``, ``TasksPaths``, ``StepByStep``, ``init``, ``states``, ``configs``,
-``transitions``, ``contacts``. ``states``/``configs``/``transitions`` are validated by
+``transitions``, ``contacts``, and ``robots`` (per-robot sections). ``states``/``configs``/``transitions`` are validated by
 :mod:`fsm_balance.fsm.loader` (they need the state registry); the rest is built here.
 """
 
@@ -34,6 +34,7 @@ class ScenarioConfig:
     configs: Any = None  # validated by fsm.loader
     transitions: Any = None  # validated by fsm.loader
     contacts: tuple[ContactSpec, ...] = ()
+    robots: Any = None  # per-robot sections, merged by the loader (``robots: {talos: {...}}``)
 
     def __check__(self) -> list[tuple[str, str]]:
         ratio = self.timestep / self.simulation.timestep

@@ -73,3 +73,16 @@ def test_set_override_goes_through_validation(tmp_path: Path) -> None:
     ok = run_cli("check", str(cfg), "--set", "states.Wait.duration=2.5")
     assert ok.returncode == 0, ok.stderr
     assert "MUJOCO_NOT_IMPORTED" in ok.stdout
+
+
+def test_robot_sections_merge_for_the_selected_robot(tmp_path: Path) -> None:
+    from fsm_balance.config.loader import load_scenario
+
+    cfg = tmp_path / "robots.yaml"
+    cfg.write_text(GOOD + "robots:\n  talos:\n    states: {Wait: {duration: 2.0}}\n")
+    assert load_scenario(cfg).library.definition("Wait").config.duration == 1.0
+    assert load_scenario(cfg, ["robot=talos"]).library.definition("Wait").config.duration == 2.0
+    assert load_scenario(cfg, ["robot=talos", "states.Wait.duration=3"]).library.definition("Wait").config.duration == 3.0
+    cfg.write_text(GOOD + "robots:\n  taloss:\n    states: {Wait: {duration: 2.0}}\n")
+    proc = run_cli("check", str(cfg))
+    assert proc.returncode == 2 and "did you mean 'talos'" in proc.stderr and f"{cfg}:16" in proc.stderr
