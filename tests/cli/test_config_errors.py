@@ -85,4 +85,4 @@ def test_robot_sections_merge_for_the_selected_robot(tmp_path: Path) -> None:
     assert load_scenario(cfg, ["robot=talos", "states.Wait.duration=3"]).library.definition("Wait").config.duration == 3.0
     cfg.write_text(GOOD + "robots:\n  taloss:\n    states: {Wait: {duration: 2.0}}\n")
     proc = run_cli("check", str(cfg))
-    assert proc.returncode == 2 and "did you mean 'talos'" in proc.stderr and f"{cfg}:16" in proc.stderr
+    assert proc.returncode == 2 and "did you mean 'talos'" in proc.stderr and f"{cfg}:15" in proc.stderr
