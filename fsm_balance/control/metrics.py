@@ -139,7 +139,8 @@ class Metrics:
             else:
                 settle = None
             out.append({"time": t0, "force": p.get("force"), "body": p.get("body"), "com_error_peak": float(ew.max()),
-                        "settle_time": settle, "threshold": threshold, "window_end": float(tw[-1])})
+                        "settle_time": settle, "threshold": threshold, "window_end": float(tw[-1]),
+                        "com_error_end": float(ew[-1])})
         return out
 
     def contact_summary(self) -> dict[str, dict[str, Any]]:
