@@ -131,10 +131,15 @@ class PDTaskConfig:
 
 @dataclass(frozen=True, kw_only=True)
 class ConstraintsConfig:
-    """Beyond the thesis: keep the wrenches in friction cones / the CoP in the soles (torque mode)."""
+    """Beyond the thesis (its "future work"): keep the contact wrenches predicted by the
+    controller's compliance model ``horizon`` ahead inside friction pyramids / the CoP inside the
+    surface rectangles, as linear rows on q̈ (native backend). Rows the measured wrench already
+    violates are relaxed to "no worse than now" so the QP stays feasible after a push."""
 
     friction: float | None = field(default=None, metadata=check(positive))  # Coulomb μ
     cop: bool = False
+    horizon: float = field(default=0.05, metadata=check(positive))  # [s] prediction horizon
+    min_force: float = field(default=0.0, metadata=check(non_negative))  # [N] normal force floor
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -158,10 +163,81 @@ class CompliantBalanceConfig(StateConfig):
     enabled: bool = True
 
 
+class PredictedWrenchLimits:
+    """Linear rows G q̈ ≤ h keeping each balanced contact's predicted wrench admissible.
+
+    With the surface's acceleration a = J q̈ + J̇v held for ``T`` (world axes), the controller's
+    model predicts f(T) = f_meas − K_p (v T + a T²/2) − K_d a T (and the same with the angular
+    gains for the moment); the admissible set is the contact's friction pyramid and CoP rectangle
+    in the surface frame (``Contact.wrench_inequalities``).
+    """
+
+    def __init__(self, name: str, balance: CompliantBalance, ctl: Any) -> None:
+        self.name = name
+        self.balance = balance
+        self.ctl = ctl
+
+    def rows(self, model: Any) -> tuple[np.ndarray, np.ndarray]:
+        cfg = self.balance.config.constraints
+        T = cfg.horizon
+        G_all, h_all = [], []
+        for i, s in enumerate(self.balance.reference["surfaces"]):
+            c = self.balance.model.contacts[i]
+            w = self.ctl.measured_wrench(s)
+            if w is None:
+                continue
+            R = model.frame_pose(s)[0]
+            v, om = model.frame_velocity(s)
+            Rw = self.ctl.real.frame_pose(s)[0]
+            f_w, t_w = Rw @ np.asarray(w[0], float), Rw @ np.asarray(w[1], float)
+            w0 = np.concatenate([f_w - c.Kfp @ v * T, t_w - c.Ktp @ om * T])  # world, a = 0
+            Wa = np.zeros((6, 6))
+            Wa[:3, :3] = -(0.5 * T * T * c.Kfp + T * c.Kfd)
+            Wa[3:, 3:] = -(0.5 * T * T * c.Ktp + T * c.Ktd)
+            Rt = np.zeros((6, 6))
+            Rt[:3, :3] = R.T
+            Rt[3:, 3:] = R.T
+            G, h = _wrench_rows(self.ctl.module.surfaces[s].size, cfg)
+            GR = G @ Rt
+            now = G @ np.concatenate([np.asarray(w[0], float), np.asarray(w[1], float)])
+            h = np.maximum(h, now)  # already violated by the measured wrench: do not ask for more than "no worse"
+            J, b = model.frame_jacobian(s), model.frame_jdot_v(s)
+            G_all.append(GR @ Wa @ J)
+            h_all.append(h - GR @ (w0 + Wa @ b))
+        if not G_all:
+            return np.zeros((0, model.nv)), np.zeros(0)
+        return np.vstack(G_all), np.concatenate(h_all)
+
+
+def _wrench_rows(size: tuple[float, float], cfg: ConstraintsConfig) -> tuple[np.ndarray, np.ndarray]:
+    """G w ≤ h on a surface-frame wrench w = (force, torque): f_z ≥ f_min, pyramid, CoP."""
+    rows: list[list[float]] = [[0.0, 0.0, -1.0, 0.0, 0.0, 0.0]]
+    rhs = [-cfg.min_force]
+    if cfg.friction is not None:
+        mu = cfg.friction / np.sqrt(2.0)  # inscribed pyramid
+        rows += [[1.0, 0.0, -mu, 0, 0, 0], [-1.0, 0.0, -mu, 0, 0, 0], [0.0, 1.0, -mu, 0, 0, 0], [0.0, -1.0, -mu, 0, 0, 0]]
+        rhs += [0.0] * 4
+    if cfg.cop:
+        hl, hw = 0.5 * size[0], 0.5 * size[1]
+        rows += [[0, 0, -hw, 1.0, 0, 0], [0, 0, -hw, -1.0, 0, 0], [0, 0, -hl, 0, 1.0, 0], [0, 0, -hl, 0, -1.0, 0]]
+        rhs += [0.0] * 4
+    return np.array(rows, dtype=float), np.array(rhs, dtype=float)
+
+
 class CompliantBalance(State):
     """The compliant balance controller (thesis ch. 2, 3 and 5)."""
 
     Config = CompliantBalanceConfig
+
+    @classmethod
+    def validate_definition(cls, definition: Any, library: Any) -> None:
+        c = definition.config.constraints
+        backend = library.ctx.services.get("solver_backend")
+        if (c.friction is not None or c.cop) and backend not in (None, "native"):
+            raw = definition.raw.get("constraints")
+            mark = raw.mark if hasattr(raw, "mark") else definition.mark
+            raise ConfigError("constraints (friction/cop) need solver.backend: native (PlaCo takes no extra rows)",
+                              mark=mark, path=f"states.{definition.name}.constraints")
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
@@ -280,6 +356,9 @@ class CompliantBalance(State):
         self.gain_count += 1
         self.captured = True
         self._release(ctl, surfaces)
+        c = self.config.constraints
+        if (c.friction is not None or c.cop) and not ctl.solver.has_constraint(f"{self.name}_wrench"):
+            ctl.solver.add_constraint(PredictedWrenchLimits(f"{self.name}_wrench", self, ctl))
         ctl.com_reference = com.copy()
         ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(surfaces), "gain_ms": self.gain_ms, "method": sol.method})
         ctl.summary_sections["balance"] = {"gain_ms": self.gain_ms, "gain_method": sol.method, "captures": self.gain_count,
@@ -392,6 +471,7 @@ class CompliantBalance(State):
             ctl.publish(f"balance/{s}/moment_ref", tref[i])
 
     def teardown(self, ctl: Any) -> None:
+        ctl.solver.remove_constraint(f"{self.name}_wrench")
         self._restore(ctl, self.active)
         if getattr(ctl, "balance", None) is self:
             ctl.balance = None

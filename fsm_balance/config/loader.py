@@ -121,6 +121,8 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     ctx.services["module"] = module
     ctx.services["env_surfaces"] = env_surfaces
     config = build(ScenarioConfig, tree, mark=tree.mark, path="", ctx=ctx)
+    ctx.services["solver_backend"] = config.solver.backend
+    ctx.services["control_mode"] = config.simulation.control_mode
 
     states_raw = tree.get("states")
     configs_raw = tree.get("configs")

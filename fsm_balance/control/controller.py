@@ -80,6 +80,7 @@ class Controller(FsmHost):
         for c in cfg.contacts:
             self.add_contact(c)
         self.com_reference: np.ndarray | None = None
+        self.balance: Any = None  # the running CompliantBalance state (the panel's balance folder)
         self.datastore: dict[str, Any] = {}
         self.metrics = Metrics()
         self.recorder = recorder

@@ -25,6 +25,7 @@ so the velocity towards a limit shrinks linearly to zero at the safety distance.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
@@ -34,7 +35,7 @@ from numpy.typing import NDArray
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
-from fsm_balance.solver.qp import QPProblem, Settings
+from fsm_balance.solver.qp import LinearConstraint, QPProblem, Settings
 from fsm_balance.solver.task import Task
 
 Array = NDArray[np.float64]
@@ -110,8 +111,9 @@ class NativeBackend:
                 out[f"wrench/{c.surface}"] = slice(nv + 6 * i, nv + 6 * i + 6)
         return out
 
-    def build_qp(self, tasks: list[Task], contacts: list[Contact]) -> QPProblem:
-        """Assemble the matrices of this tick (pure: reads the model, tasks and contacts only)."""
+    def build_qp(self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[LinearConstraint] = ()) -> QPProblem:
+        """Assemble the matrices of this tick (pure: reads the model, tasks, contacts and the
+        extra linear constraints on q̈ only)."""
         m, cfg = self.model, self.config
         nv = m.nv
         nf = 6 * len(_variable(contacts)) if self.torque_mode else 0
@@ -138,6 +140,12 @@ class NativeBackend:
         ub = np.full(n, np.inf)
         lb[:6], ub[:6] = -cfg.base_bound, cfg.base_bound
         lb[6:nv], ub[6:nv] = self.joint_acceleration_bounds()
+
+        for extra in constraints:
+            Gq, hq = extra.rows(m)
+            if Gq.shape[0]:
+                G_rows.append(np.hstack([Gq, np.zeros((Gq.shape[0], nf))]))
+                h_rows.append(hq)
 
         if self.torque_mode:
             M, h = m.mass_matrix(), m.nonlinear_effects()
@@ -183,8 +191,10 @@ class NativeBackend:
         """x* of ``qp`` with the configured qp_solver; SolverError when none is found."""
         return solve_qp(qp, self.config.qp_solver)
 
-    def solve(self, tasks: list[Task], contacts: list[Contact]) -> tuple[Array, Array | None, dict[str, Array] | None]:
-        qp = self.build_qp(tasks, contacts)
+    def solve(
+        self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[LinearConstraint] = ()
+    ) -> tuple[Array, Array | None, dict[str, Array] | None]:
+        qp = self.build_qp(tasks, contacts, constraints)
         x = self.solve_qp(qp)
         nv = self.model.nv
         qdd = x[:nv].copy()

@@ -32,6 +32,8 @@ How PlaCo's dynamics relate to the native formulation:
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import math
 import xml.etree.ElementTree as ET
 from dataclasses import dataclass, field
@@ -278,7 +280,11 @@ class PlacoBackend:
             binding.contact.w_ext = np.asarray(contact.measured_wrench, dtype=float)
 
     # ---- solving -------------------------------------------------------------------------
-    def solve(self, tasks: list[Task], contacts: list[Contact]) -> tuple[Array, Array | None, dict[str, Array] | None]:
+    def solve(
+        self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[object] = ()
+    ) -> tuple[Array, Array | None, dict[str, Array] | None]:
+        if constraints:
+            raise SolverError("PlaCo's DynamicsSolver takes no extra linear constraints: use solver.backend: native")
         robot = self.robot
         robot.state.q = self.model.q
         robot.state.qd = self.model.v

@@ -19,7 +19,7 @@ torque limits) and τ comes from the QP; add :func:`passivity_torque` (eq. 3.21)
 from __future__ import annotations
 
 import time
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal, Protocol
 
@@ -197,10 +197,22 @@ class SolveResult:
     message: str = ""
 
 
+class LinearConstraint(Protocol):
+    """Extra inequality rows on q̈ a state adds to the QP (e.g. predicted-wrench limits)."""
+
+    name: str
+
+    def rows(self, model: RobotModel) -> tuple[Array, Array]:
+        """(G (k, nv), h (k,)) with G q̈ ≤ h for this tick."""
+        ...
+
+
 class Backend(Protocol):
     """What QPSolver needs from a backend."""
 
-    def solve(self, tasks: list[Task], contacts: list[Contact]) -> tuple[Array, Array | None, dict[str, Array] | None]:
+    def solve(
+        self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[LinearConstraint] = ()
+    ) -> tuple[Array, Array | None, dict[str, Array] | None]:
         """(q̈, τ or None, wrenches or None); raises SolverError on failure."""
         ...
 
@@ -241,6 +253,7 @@ class QPSolver:
         self.env_surfaces = dict(env_surfaces or {})
         self._tasks: dict[str, Task] = {}
         self._contacts: dict[str, Contact] = {}
+        self._constraints: dict[str, LinearConstraint] = {}
         self.failures = 0
         self.last: SolveResult = SolveResult(
             qdd=np.zeros(model.nv), tau=np.zeros(model.n_joints), wrenches={}, success=True, solve_time=0.0
@@ -326,6 +339,22 @@ class QPSolver:
             raise SolverError(f"no contact on surface '{name}' in the solver")
         self.backend.on_remove_contact(removed)
 
+    def add_constraint(self, constraint: LinearConstraint) -> None:
+        """Extra linear inequalities on q̈ (native backend only: PlaCo has no generic rows)."""
+        if self.settings.backend != "native":
+            raise SolverError(f"constraint '{constraint.name}' needs the native backend (solver.backend: native)")
+        self._constraints[constraint.name] = constraint
+
+    def has_constraint(self, name: str) -> bool:
+        return name in self._constraints
+
+    def remove_constraint(self, name: str) -> None:
+        self._constraints.pop(name, None)
+
+    @property
+    def constraints(self) -> list[LinearConstraint]:
+        return list(self._constraints.values())
+
     def has_contact(self, surface: str) -> bool:
         return surface in self._contacts
 
@@ -342,14 +371,14 @@ class QPSolver:
     # ---- solving -------------------------------------------------------------------------
     def build_qp(self) -> QPProblem:
         """The QP of the current tick in matrix form (native formulation); no solver is called."""
-        return self._native.build_qp(self.tasks, self.contacts)
+        return self._native.build_qp(self.tasks, self.contacts, self.constraints)
 
     def solve(self) -> SolveResult:
         """Solve this tick's QP; on failure hold the previous command (and count it)."""
         start = time.perf_counter()
         contacts = self.contacts
         try:
-            qdd, tau, wrenches = self.backend.solve(self.tasks, contacts)
+            qdd, tau, wrenches = self.backend.solve(self.tasks, contacts, self.constraints)
             if not np.all(np.isfinite(qdd)):
                 raise SolverError("the QP returned non-finite accelerations")
             if tau is None or wrenches is None:
@@ -435,6 +464,7 @@ def passivity_torque(model: RobotModel, alpha_ref: Array, lam: float) -> Array:
 __all__ = [
     "QP_SOLVERS",
     "JointLimitsConfig",
+    "LinearConstraint",
     "QPProblem",
     "QPSolver",
     "Settings",

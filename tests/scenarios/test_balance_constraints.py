@@ -1,0 +1,56 @@
+"""CompliantBalance's optional predicted-wrench constraints (friction pyramid, CoP in the sole)."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fsm_balance.config.loader import load_scenario
+from fsm_balance.errors import ConfigError
+
+ROOT = Path(__file__).resolve().parents[2]
+CONFIG = ROOT / "configs/compliant_standing.yaml"
+ON = ["states.Compliant.constraints.friction=0.3", "states.Compliant.constraints.cop=true", "perturbations=[]"]
+
+
+def test_rows_predict_the_wrench_and_the_qp_respects_them() -> None:
+    from fsm_balance.control.controller import Controller
+
+    ctl = Controller(load_scenario(CONFIG, ON))
+    while ctl.balance is None or not ctl.balance.captured:
+        ctl.tick()
+    for _ in range(20):
+        ctl.tick()
+    limits = ctl.solver.constraints[0]
+    G, h = limits.rows(ctl.robot)
+    assert G.shape == (2 * 9, ctl.robot.nv)  # per foot: f_z floor + 4 pyramid + 4 CoP rows
+    qdd = ctl.solver.last.qdd
+    assert np.all(G @ qdd <= h + 1e-6)  # the solved q̈ satisfies them
+    # independent prediction for one foot and a random q̈
+    rng = np.random.default_rng(0)
+    x = rng.normal(0.0, 1.0, ctl.robot.nv)
+    bal, s, T = ctl.balance, "LeftFoot", ctl.balance.config.constraints.horizon
+    c = bal.model.contacts[bal.reference["surfaces"].index(s)]
+    R = ctl.robot.frame_pose(s)[0]
+    v, w = ctl.robot.frame_velocity(s)
+    a = ctl.robot.frame_jacobian(s) @ x + ctl.robot.frame_jdot_v(s)
+    f, t = ctl.measured_wrench(s)
+    Rw = ctl.real.frame_pose(s)[0]
+    f_pred = Rw @ f - c.Kfp @ (v * T + 0.5 * a[:3] * T * T) - c.Kfd @ a[:3] * T
+    t_pred = Rw @ t - c.Ktp @ (w * T + 0.5 * a[3:] * T * T) - c.Ktd @ a[3:] * T
+    wrench = np.concatenate([R.T @ f_pred, R.T @ t_pred])
+    i = bal.reference["surfaces"].index(s)
+    rows = slice(9 * i, 9 * i + 9)
+    lhs = G[rows] @ x - h[rows]
+    rows_fn = sys.modules[type(bal).__module__]._wrench_rows
+    Gw, hw = rows_fn(ctl.module.surfaces[s].size, bal.config.constraints)
+    now = Gw @ np.concatenate([f, t])
+    np.testing.assert_allclose(lhs, Gw @ wrench - np.maximum(hw, now), atol=1e-8)
+
+
+def test_constraints_need_the_native_backend() -> None:
+    with pytest.raises(ConfigError, match="need solver.backend: native"):
+        load_scenario(CONFIG, [*ON, "solver.backend=placo"])
