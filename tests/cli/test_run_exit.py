@@ -1,0 +1,41 @@
+"""`fsm-balance run` ends cleanly: exit 3 and a summary on a fall; SIGTERM still writes the summary."""
+
+from __future__ import annotations
+
+import json
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[2]
+HALF = str(ROOT / "configs/half_sitting.yaml")
+
+
+def test_fall_exits_3_with_a_summary(tmp_path: Path) -> None:
+    summary = tmp_path / "s.json"
+    proc = subprocess.run(
+        [sys.executable, "-m", "fsm_balance.cli", "run", HALF, "--headless", "--duration", "6", "--summary", str(summary), "--no-log",
+         "--set", "perturbations=[{at: 1.0, body: WAIST_R_S, force: [-600, 0, 0], duration: 0.2}]"],
+        capture_output=True, text=True, timeout=300,
+    )
+    assert proc.returncode == 3, proc.stderr
+    s = json.loads(summary.read_text())
+    assert s["fell"] is True and s["status"].startswith("fell") and s["sim_time"] < 6.0
+    assert s["pushes"] == 1
+
+
+def test_sigterm_ends_cleanly_and_writes_the_summary(tmp_path: Path) -> None:
+    summary = tmp_path / "s.json"
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "fsm_balance.cli", "run", HALF, "--headless", "--realtime", "--duration", "60", "--summary", str(summary), "--no-log"],
+        stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+    )
+    time.sleep(6.0)  # imports + a couple of real-time seconds
+    proc.send_signal(signal.SIGTERM)
+    out, err = proc.communicate(timeout=60)
+    assert proc.returncode == 0, err
+    s = json.loads(summary.read_text())
+    assert s["status"] == "stopped by SIGTERM"
+    assert 0.0 < s["sim_time"] < 60.0 and s["fell"] is False
