@@ -1,0 +1,21 @@
+"""Fixtures for the run-log tests: real headless runs, each logged once per session."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from loghelpers import PUSH, ROOT, LoggedRun, logged_run
+
+
+@pytest.fixture(scope="session")
+def half_sitting_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
+    """2 s of half_sitting.yaml with one scripted push at 0.6 s."""
+    return logged_run(tmp_path_factory.mktemp("half_sitting"), ROOT / "configs/half_sitting.yaml", 2.0,
+                      [f"perturbations=[{json.dumps(PUSH)}]"])
+
+
+@pytest.fixture(scope="session")
+def balance_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
+    """1.5 s of compliant_standing.yaml: the balance state captures its reference and publishes the LQR signals."""
+    return logged_run(tmp_path_factory.mktemp("balance"), ROOT / "configs/compliant_standing.yaml", 1.5, ["perturbations=[]"])

@@ -1,0 +1,176 @@
+"""The .rrd of a real run: layout, values against what the controller computed, events, static data."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from loghelpers import DT, PUSH, ROOT, LoggedRun
+from rerun.chunk import RrdReader
+
+from fsm_balance.config.loader import load_scenario
+from fsm_balance.control.controller import Controller
+from fsm_balance.log.reader import LogError, RunLog, read_events, read_scalars
+from fsm_balance.log.recorder import Recorder
+
+
+
+@pytest.fixture(scope="module")
+def log(half_sitting_run: LoggedRun) -> RunLog:
+    return RunLog(half_sitting_run.rrd)
+
+
+def test_layout(log: RunLog) -> None:
+    expected = [f"/com/{w}/{c}" for w in ("measured", "control", "velocity", "reference", "error") for c in "xyz"]
+    expected += ["/com/error/norm_xy", "/joints/q", "/joints/v", "/joints/q_cmd", "/joints/v_cmd", "/joints/tau_qp",
+                 "/base/measured/z", "/base/control/yaw", "/qp/success", "/perf/record_ms", "/pushes/force/x",
+                 "/tasks/FSM_posture/eval", "/tasks/FSM_posture/weight", "/tasks/Stand_com/eval"]
+    for foot in ("LeftFoot", "RightFoot"):
+        expected += [f"/contacts/{foot}/{leaf}" for leaf in ("force/z", "moment/x", "cop/x", "cop/y", "cop_margin", "friction_ratio",
+                                                             "qp/force/z", "qp/normal_force_error", "cop/limits/x_max")]
+    missing = [e for e in expected if not log.has(e)]
+    assert not missing
+    t, q = log.scalars("/joints/q")
+    assert q.shape == (len(t), len(log.metadata["joints"]))
+    np.testing.assert_allclose(t, np.arange(len(t)) * DT, atol=1e-9)  # one row per tick from t = 0, flushes stitched
+    assert len(t) == round(2.0 / DT)
+
+
+def test_3d_entities(half_sitting_run: LoggedRun) -> None:
+    kinds = {}
+    for chunk in RrdReader(str(half_sitting_run.rrd)).stream().filter(content="/world/**", is_static=False).to_chunks():
+        kinds.setdefault(str(chunk.entity_path), set()).update(n for n in chunk.to_record_batch().schema.names if ":" in n)
+    assert "Transform3D:translation" in kinds["/world/robot/base"]
+    assert "Points3D:positions" in kinds["/world/com"]
+    assert "LineStrips3D:strips" in kinds["/world/robot/skeleton"]
+    assert "LineStrips3D:strips" in kinds["/world/control/skeleton"]
+    assert "LineStrips3D:strips" in kinds["/world/robot/surfaces"]
+
+
+def test_com_error_matches_the_controller(log: RunLog, half_sitting_run: LoggedRun) -> None:
+    summary = half_sitting_run.summary
+    t, err = read_scalars(half_sitting_run.rrd, "/com/error/norm_xy")
+    assert err[-1] == pytest.approx(summary["com_error_final"], rel=1e-12)
+    # the metrics count ticks whose end (t + dt) is past settle_time; the log stamps a tick with its start
+    window = t + DT >= log.metadata["metrics"]["settle_time"] - 1e-9
+    assert err[window].max() == pytest.approx(summary["com_error_max"], rel=1e-12)
+    ex, ey, ez = (log.scalars(f"/com/error/{c}")[1] for c in "xyz")
+    assert np.hypot(ex, ey) == pytest.approx(err, abs=1e-12)
+    for i, c in enumerate("xyz"):
+        measured = log.scalars(f"/com/measured/{c}")[1]
+        reference = log.scalars(f"/com/reference/{c}")[1]
+        np.testing.assert_allclose((ex, ey, ez)[i], measured - reference, atol=1e-15)
+
+
+def test_contacts_match_the_summary(log: RunLog, half_sitting_run: LoggedRun) -> None:
+    for foot, stats in half_sitting_run.summary["contacts"].items():
+        t, margin = log.scalars(f"/contacts/{foot}/cop_margin")
+        window = t + DT >= log.metadata["metrics"]["settle_time"] - 1e-9
+        assert margin[window].min() == pytest.approx(stats["cop_margin_min"], rel=1e-12)
+        assert np.nanmax(log.scalars(f"/contacts/{foot}/friction_ratio")[1][window]) == pytest.approx(stats["friction_ratio_max"], rel=1e-12)
+        assert log.scalars(f"/contacts/{foot}/force/z")[1][window].mean() == pytest.approx(stats["normal_force_mean"], rel=1e-9)
+
+
+def test_events(half_sitting_run: LoggedRun) -> None:
+    assert read_events(half_sitting_run.rrd, "/fsm/state") == [(0.0, "INFO", "Stand")]
+    texts = [text for _t, _level, text in read_events(half_sitting_run.rrd, "/fsm/events")]
+    assert texts[:3] == ["add contact LeftFoot/floor", "add contact RightFoot/floor", "start Stand"]
+    (push,) = read_events(half_sitting_run.rrd, "/pushes")
+    assert push[0] == pytest.approx(PUSH["at"]) and push[1] == "WARN" and "WAIST_R_S" in push[2] and "[40, 0, 0] N" in push[2]
+
+
+def test_push_series(log: RunLog) -> None:
+    t, fx = log.scalars("/pushes/force/x")
+    active = fx != 0.0
+    assert np.all(fx[active] == PUSH["force"][0])
+    assert t[active][0] == pytest.approx(PUSH["at"]) and np.sum(active) == round(PUSH["duration"] / DT)
+
+
+def test_static_documents(log: RunLog, half_sitting_run: LoggedRun) -> None:
+    meta = log.metadata
+    module = load_scenario(half_sitting_run.config, []).module
+    for name, surface in module.surfaces.items():
+        assert meta["surfaces"][name]["half_extents"] == list(surface.half_extents)
+    assert meta["control_mode"] == "position" and meta["dt"] == DT
+    assert log.document("/meta/scenario") == half_sitting_run.config.read_text()
+    summary = log.summary
+    for key in ("com_error_max", "com_error_final", "states_visited", "sim_time", "contacts", "pushes"):
+        assert summary[key] == half_sitting_run.summary[key]
+
+
+def test_record_is_cheap(half_sitting_run: LoggedRun) -> None:
+    """A loose regression bound (a rec.log per value would be ~10x this); benchmarks/bench_recorder.py measures it."""
+    _t, ms = read_scalars(half_sitting_run.rrd, "/perf/record_ms")
+    assert np.nanmedian(ms) < 1.0
+
+
+def test_panel_actions_pushes_and_reset(tmp_path: Path) -> None:
+    """Panel commands become /panel entries; a new controller on the same recorder (the panel's
+    Reset) continues the timelines."""
+    scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
+    path = tmp_path / "panel.rrd"
+    recorder = Recorder(path)
+    ctl = Controller(scenario, recorder=recorder)
+    ctl.post("push", lambda c: c.push("WAIST_R_S", (0.0, 30.0, 0.0), duration=0.05), body="WAIST_R_S")
+    for _ in range(20):
+        ctl.tick()
+    ctl = Controller(scenario, recorder=recorder)
+    for _ in range(10):
+        ctl.tick()
+    recorder.close(ctl, summary={"note": "test"})
+    log = RunLog(path)
+    assert [text for _t, _l, text in log.events("/panel")] == ["push body=WAIST_R_S"]
+    (push,) = log.events("/pushes")
+    assert push[0] == 0.0 and "source" not in push[2] and "(panel)" in push[2]
+    t, fy = log.scalars("/pushes/force/y")
+    np.testing.assert_allclose(t, np.arange(30) * DT, atol=1e-9)
+    assert np.count_nonzero(fy) == round(0.05 / DT)
+    assert [s for _t, _l, s in log.events("/fsm/state")] == ["Stand", "Stand"]
+    assert log.events("/fsm/state")[1][0] == pytest.approx(20 * DT)
+    assert any(text.startswith("reset") for _t, _l, text in log.events("/fsm/events"))
+    assert log.summary == {"note": "test"}
+
+
+def test_reader_errors(tmp_path: Path, half_sitting_run: LoggedRun) -> None:
+    with pytest.raises(LogError, match="no run log"):
+        read_scalars(tmp_path / "missing.rrd", "/com/error/x")
+    with pytest.raises(LogError, match="no scalar series '/com/nope'"):
+        read_scalars(half_sitting_run.rrd, "com/nope")
+
+
+def test_balance_signals_and_reference_wrench(balance_run: LoggedRun) -> None:
+    """The balance state's published signals land under their keys; its reference wrench (world
+    axes) is turned into the surface frame, so at capture it equals the measured wrench."""
+    log = RunLog(balance_run.rrd)
+    _t, x = log.scalars("/balance/x")
+    _t, u = log.scalars("/balance/u")
+    assert x.ndim == 2 and x.shape[1] > 3 and u.ndim == 2  # vectors longer than 3: one multi-channel entity
+    assert log.has("/balance/LeftFoot/force_ref/z") and log.has("/balance/RightFoot/moment/x")
+    for foot in ("LeftFoot", "RightFoot"):
+        t_err, err = log.scalars(f"/contacts/{foot}/normal_force_error")
+        t_ref, f_ref = log.scalars(f"/contacts/{foot}/reference/force/z")
+        t_meas, f_meas = log.scalars(f"/contacts/{foot}/force/z")
+        idx = np.searchsorted(t_meas, t_ref)
+        np.testing.assert_allclose(t_meas[idx], t_ref, atol=1e-9)
+        np.testing.assert_allclose(err, f_meas[idx] - f_ref, atol=1e-9)
+        assert t_err[0] > 0.1 and abs(err[0]) < 1.0  # [N] the reference is the wrench measured when it was captured
+        assert 250.0 < f_ref[0] < 360.0  # about half the weight
+
+
+def test_reader_pads_a_vector_that_changes_size(tmp_path: Path) -> None:
+    """A vector signal can change length (a contact added to the LQR state): NaN-padded to the longest."""
+    import rerun as rr
+
+    path = tmp_path / "sizes.rrd"
+    rec = rr.RecordingStream("fsm_balance", recording_id="sizes")
+    rec.save(path)
+    for t0, width in ((0.0, 2), (1.0, 3)):
+        ts = t0 + np.arange(4) * DT
+        rec.send_columns("/v", indexes=[rr.TimeColumn("sim_time", duration=ts)],
+                         columns=rr.Scalars.columns(scalars=np.ones((4, width)) * width))
+    rec.flush()
+    rec.disconnect()
+    t, v = read_scalars(path, "/v")
+    assert v.shape == (8, 3) and np.all(np.isnan(v[:4, 2])) and np.all(v[:4, :2] == 2.0) and np.all(v[4:] == 3.0)
+    assert np.all(np.diff(t) > 0)

@@ -1,0 +1,64 @@
+"""``fsm-balance report``: the figures plot exactly the logged values; report.md sums the run up."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from loghelpers import DT, PUSH, LoggedRun
+
+from fsm_balance.cli import main as cli_main
+from fsm_balance.log.reader import RunLog, read_scalars
+from fsm_balance.log.report import BALANCE_REF, main, make_report, push_spans
+
+FIGURES = ("com_error", "cop", "normal_force", "friction_ratio")
+
+
+def _check_plotted(report, rrd: Path) -> None:  # noqa: ANN001
+    for fig in report.figures.values():
+        assert fig.path.is_file() and fig.path.stat().st_size > 10_000
+        assert fig.series
+        for p in fig.series:
+            t, v = read_scalars(rrd, p.entity)
+            np.testing.assert_array_equal(p.t, t)
+            np.testing.assert_allclose(p.y, p.scale * v, rtol=1e-12, atol=0.0, equal_nan=True)
+
+
+def test_report_of_half_sitting(tmp_path: Path, half_sitting_run: LoggedRun) -> None:
+    report = make_report(half_sitting_run.rrd, tmp_path)
+    assert sorted(report.figures) == sorted(FIGURES)
+    _check_plotted(report, half_sitting_run.rrd)
+    entities = {p.entity for fig in report.figures.values() for p in fig.series}
+    assert {"/com/error/x", "/com/error/y", "/com/error/z"} <= entities
+    assert {f"/contacts/{f}/cop/{c}" for f in ("LeftFoot", "RightFoot") for c in "xy"} <= entities
+    assert report.figures["com_error"].series[0].scale == 1e3  # plotted in mm
+    md = report.markdown.read_text()
+    summary = half_sitting_run.summary
+    assert f"| horizontal norm | {summary['com_error_max'] * 1e3:.2f} | {summary['com_error_final'] * 1e3:.2f} |" in md
+    margin = summary["contacts"]["LeftFoot"]["cop_margin_min"] * 1e3
+    assert f"| LeftFoot | {margin:.2f} |" in md
+    assert "| 0.000 | Stand |" in md and "WAIST_R_S" in md
+    for name in FIGURES:
+        assert f"({name}.png)" in md
+    assert any("QP's contact force only" in n for n in report.notes)
+
+
+def test_push_spans(half_sitting_run: LoggedRun) -> None:
+    ((t0, t1),) = push_spans(RunLog(half_sitting_run.rrd), DT)
+    assert t0 == pytest.approx(PUSH["at"]) and t1 == pytest.approx(PUSH["at"] + PUSH["duration"])
+
+
+def test_report_of_the_balance_state(tmp_path: Path, balance_run: LoggedRun) -> None:
+    report = make_report(balance_run.rrd, tmp_path)
+    _check_plotted(report, balance_run.rrd)
+    labels = [p.label for p in report.figures["normal_force"].series]
+    assert labels.count(BALANCE_REF) == 2
+    assert "| Balance |" in report.markdown.read_text()
+
+
+def test_cli(tmp_path: Path, half_sitting_run: LoggedRun, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main([str(half_sitting_run.rrd), "--out", str(tmp_path / "out")]) == 0
+    assert (tmp_path / "out" / "report.md").is_file() and (tmp_path / "out" / "cop.png").is_file()
+    assert cli_main(["report", str(tmp_path / "missing.rrd")]) == 2
+    assert "no run log" in capsys.readouterr().err
