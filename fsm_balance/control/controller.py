@@ -163,6 +163,7 @@ class Controller(FsmHost):
     # -- the tick -------------------------------------------------------------------------
     def tick(self) -> None:
         t0 = _time.perf_counter()
+        t_obs = self.time  # [s] the observation's time: metrics and logs are stamped with it
         self._drain()
         self._scripted_pushes()
         self.observation = self.observer.observe(self.sim.observe())
@@ -189,7 +190,7 @@ class Controller(FsmHost):
         if self.executor.complete and self.fsm_done_time == float("inf"):
             self.fsm_done_time = self.time
         self._check_sim()
-        self._record_metrics()
+        self._record_metrics(t_obs)
         if self.recorder is not None:
             self.recorder.record(self)
         for hook in self.tick_hooks:
@@ -230,15 +231,15 @@ class Controller(FsmHost):
             self.pushes.append({"time": self.time, "body": p.body, "force": list(p.force), "torque": list(p.torque), "duration": p.duration, "source": "script"})
             self.fsm_event("push", self.pushes[-1])
 
-    def _record_metrics(self) -> None:
+    def _record_metrics(self, t: float) -> None:
         com = self.real.com()
-        self.signals["com_error"] = self.metrics.record_com(self.time, com, self.com_reference)
+        self.signals["com_error"] = self.metrics.record_com(t, com, self.com_reference)
         for key, contact in self.contacts.items():
             surface = contact.robot_surface
             w = self.observation.wrenches.get(surface)
             if w is None or surface not in self.module.surfaces:
                 continue
-            stats = self.metrics.record_contact(self.time, surface, w[0], w[1], self.module.surfaces[surface].half_extents)
+            stats = self.metrics.record_contact(t, surface, w[0], w[1], self.module.surfaces[surface].half_extents)
             self.signals[f"contact/{surface}"] = stats
 
     # -- status ----------------------------------------------------------------------------

@@ -139,56 +139,68 @@ def run_scenario(options: RunOptions) -> int:
     tty = sys.stderr.isatty() and options.headless
     wall0 = _time.perf_counter()
     next_tick = wall0
-    with _Stop() as stop:
-        while True:
-            if stop.requested:
-                ctl.status = f"stopped by {stop.signal_name}"
-                break
-            if end_time is not None and ctl.time >= end_time - 1e-9:
-                ctl.status = "completed"
-                break
-            if options.duration is None and options.headless and ctl.fsm_done and ctl.time >= _headless_end(ctl) and ctl.time >= ctl.fsm_done_time + HEADLESS_TAIL:
-                ctl.status = "completed"
-                break
-            if realtime:
-                now = _time.perf_counter()
-                if now > next_tick + ctl.dt:
-                    ctl.metrics.late_ticks += 1
-                elif now < next_tick:
-                    _time.sleep(next_tick - now)
-                next_tick += ctl.dt
-                if _time.perf_counter() - next_tick > 1.0:  # far behind (debugger, suspend): re-anchor
+    try:
+        with _Stop() as stop:
+            while True:
+                if stop.requested:
+                    ctl.status = f"stopped by {stop.signal_name}"
+                    break
+                if end_time is not None and ctl.time >= end_time - 1e-9:
+                    ctl.status = "completed"
+                    break
+                if options.duration is None and options.headless and ctl.fsm_done and ctl.time >= _headless_end(ctl) and ctl.time >= ctl.fsm_done_time + HEADLESS_TAIL:
+                    ctl.status = "completed"
+                    break
+                if realtime:
+                    now = _time.perf_counter()
+                    if now > next_tick + ctl.dt:
+                        ctl.metrics.late_ticks += 1
+                    elif now < next_tick:
+                        _time.sleep(next_tick - now)
+                    next_tick += ctl.dt
+                    if _time.perf_counter() - next_tick > 1.0:  # far behind (debugger, suspend): re-anchor
+                        next_tick = _time.perf_counter()
+                if panel is not None and panel.take_reset():  # the panel's Reset: the scenario from its initial state
+                    ctl = Controller(scenario, recorder=recorder)
+                    ctl.log_path = log_path
+                    panel.attach(ctl)
                     next_tick = _time.perf_counter()
-            if panel is not None and panel.take_reset():  # the panel's Reset: the scenario from its initial state
-                ctl = Controller(scenario, recorder=recorder)
-                ctl.log_path = log_path
-                panel.attach(ctl)
-                next_tick = _time.perf_counter()
-                continue
-            if panel is not None and panel.paused:
-                _time.sleep(0.02)
-                next_tick = _time.perf_counter()
-                continue
-            ctl.tick()
-            if ctl.sim_fell:
-                ctl.status = ctl.sim_status
-                break
-            if tty and ctl.ticks % 50 == 0:
-                _progress(ctl, end_time)
+                    continue
+                if panel is not None and panel.paused:
+                    _time.sleep(0.02)
+                    next_tick = _time.perf_counter()
+                    continue
+                ctl.tick()
+                if ctl.sim_fell:
+                    ctl.status = ctl.sim_status
+                    if panel is None:  # with the panel the user sees it and may press Reset
+                        break
+                if tty and ctl.ticks % 50 == 0:
+                    _progress(ctl, end_time)
+    except BaseException as exc:  # still close the log and write the summary, then re-raise
+        ctl.status = f"error: {type(exc).__name__}: {exc}"
+        _finish(ctl, options, panel, recorder, wall0, tty)
+        raise
+    summary = _finish(ctl, options, panel, recorder, wall0, tty)
+    return EXIT_FELL if summary["fell"] else EXIT_OK
+
+
+def _finish(ctl: Controller, options: RunOptions, panel: Any, recorder: Any, wall0: float, tty: bool) -> dict[str, Any]:
+    """Stop the panel, write the summary (file and stdout line) and close the log with it."""
     wall = _time.perf_counter() - wall0
     if tty:
         sys.stderr.write("\n")
     if panel is not None:
         panel.stop()
-    if recorder is not None:
-        recorder.close(ctl)
     summary = summary_of(ctl, wall)
+    if recorder is not None:
+        recorder.close(ctl, summary)
     text = json.dumps(summary, indent=2, default=float)
     if options.summary is not None:
         options.summary.parent.mkdir(parents=True, exist_ok=True)
         options.summary.write_text(text + "\n")
     print(_short(summary), flush=True)
-    return EXIT_FELL if summary["fell"] else EXIT_OK
+    return summary
 
 
 def _progress(ctl: Controller, end_time: float | None) -> None:

@@ -278,8 +278,10 @@ def figure_friction(log: RunLog, out: Path, marks: Marks, friction: dict[str, fl
 
 # -- markdown -----------------------------------------------------------------------------------
 def _window(t: np.ndarray, settle: float, dt: float) -> np.ndarray:
-    """The summary metrics' samples: ticks whose end time (t + dt) is at least ``settle``."""
-    return t + dt >= settle - 1e-9
+    """The summary metrics' samples: ticks whose observation time is at least ``settle``
+    (metrics and log stamp a tick alike; ``dt`` is kept for the callers' signature)."""
+    del dt
+    return t >= settle - 1e-9
 
 
 def _fmt(x: float | None, scale: float = 1.0, digits: int = 2) -> str:

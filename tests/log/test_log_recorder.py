@@ -52,8 +52,8 @@ def test_com_error_matches_the_controller(log: RunLog, half_sitting_run: LoggedR
     summary = half_sitting_run.summary
     t, err = read_scalars(half_sitting_run.rrd, "/com/error/norm_xy")
     assert err[-1] == pytest.approx(summary["com_error_final"], rel=1e-12)
-    # the metrics count ticks whose end (t + dt) is past settle_time; the log stamps a tick with its start
-    window = t + DT >= log.metadata["metrics"]["settle_time"] - 1e-9
+    # the metrics and the log both stamp a tick with its observation's time
+    window = t >= log.metadata["metrics"]["settle_time"] - 1e-9
     assert err[window].max() == pytest.approx(summary["com_error_max"], rel=1e-12)
     ex, ey, ez = (log.scalars(f"/com/error/{c}")[1] for c in "xyz")
     assert np.hypot(ex, ey) == pytest.approx(err, abs=1e-12)
@@ -66,7 +66,7 @@ def test_com_error_matches_the_controller(log: RunLog, half_sitting_run: LoggedR
 def test_contacts_match_the_summary(log: RunLog, half_sitting_run: LoggedRun) -> None:
     for foot, stats in half_sitting_run.summary["contacts"].items():
         t, margin = log.scalars(f"/contacts/{foot}/cop_margin")
-        window = t + DT >= log.metadata["metrics"]["settle_time"] - 1e-9
+        window = t >= log.metadata["metrics"]["settle_time"] - 1e-9
         assert margin[window].min() == pytest.approx(stats["cop_margin_min"], rel=1e-12)
         assert np.nanmax(log.scalars(f"/contacts/{foot}/friction_ratio")[1][window]) == pytest.approx(stats["friction_ratio_max"], rel=1e-12)
         assert log.scalars(f"/contacts/{foot}/force/z")[1][window].mean() == pytest.approx(stats["normal_force_mean"], rel=1e-9)
