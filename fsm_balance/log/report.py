@@ -277,10 +277,8 @@ def figure_friction(log: RunLog, out: Path, marks: Marks, friction: dict[str, fl
 
 
 # -- markdown -----------------------------------------------------------------------------------
-def _window(t: np.ndarray, settle: float, dt: float) -> np.ndarray:
-    """The summary metrics' samples: ticks whose observation time is at least ``settle``
-    (metrics and log stamp a tick alike; ``dt`` is kept for the callers' signature)."""
-    del dt
+def _window(t: np.ndarray, settle: float) -> np.ndarray:
+    """The summary metrics' samples: ticks whose observation time is at least ``settle``."""
     return t >= settle - 1e-9
 
 
@@ -296,7 +294,7 @@ def _com_table(log: RunLog, settle: float, dt: float, summary: dict[str, Any] | 
     lines = ["| | max abs [mm] | final [mm] |", "|---|---:|---:|"]
     for c in ("x", "y", "z", "norm_xy"):
         t, v = log.scalars(f"/com/error/{c}")
-        w = _window(t, settle, dt)
+        w = _window(t, settle)
         vals = v[w] if np.any(w) else v
         label = "horizontal norm" if c == "norm_xy" else c
         lines.append(f"| {label} | {_fmt(float(np.max(np.abs(vals))), MM)} | {_fmt(float(vals[-1]), MM)} |")
@@ -314,13 +312,13 @@ def _contact_table(log: RunLog, settle: float, dt: float) -> list[str]:
     for s in contacts:
         t, margin = log.scalars(f"/contacts/{s}/cop_margin")
         _, ratio = log.scalars(f"/contacts/{s}/friction_ratio")
-        w = _window(t, settle, dt)
+        w = _window(t, settle)
         ratio_w = ratio[w]
         fmax = float(np.nanmax(ratio_w)) if np.any(np.isfinite(ratio_w)) else None
         fz = ""
         if log.has(f"/contacts/{s}/force/z"):
             tf, f = log.scalars(f"/contacts/{s}/force/z")
-            fz = _fmt(float(np.mean(f[_window(tf, settle, dt)])) if np.any(_window(tf, settle, dt)) else None, 1.0, 1)
+            fz = _fmt(float(np.mean(f[_window(tf, settle)])) if np.any(_window(tf, settle)) else None, 1.0, 1)
         lines.append(f"| {s} | {_fmt(float(np.min(margin[w])) if np.any(w) else None, MM)} | {_fmt(fmax, 1.0, 3)} | "
                      f"{int(np.sum(~np.isfinite(ratio_w)))} | {fz} |")
     return lines + [""]
