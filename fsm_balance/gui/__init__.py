@@ -1,1 +1,5 @@
+"""The browser panel (viser): 3D view, FSM, push, tasks, compliant balance and live plots.
 
+:mod:`fsm_balance.gui.panel` is imported by the runner only when the panel is on, so headless
+runs never import viser.
+"""

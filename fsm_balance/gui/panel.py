@@ -1,0 +1,255 @@
+"""The browser panel (viser), mc_rtc's RViz panel for fsm_balance.
+
+Threads and what they may touch:
+- the control loop (runner) owns the controller; the panel's :class:`Sampler` tick hook runs
+  there and copies a snapshot when asked;
+- viser's threads run the GUI callbacks: they only ``ctl.post(...)`` commands (applied at the
+  start of the next tick) or flip panel-owned flags (pause, reset);
+- the render thread draws at :attr:`Panel.RENDER_HZ` from the latest snapshot and refreshes
+  the folders and plots; it never reads the controller.
+
+The control loop must keep real time with the panel open: rendering is a few milliseconds per
+frame off the tick, and the interpreter's GIL switch interval is lowered (5 → 1 ms) while the
+panel runs so the control thread gets the GIL back promptly when its tick is due.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import logging
+import sys
+import threading
+import time
+from collections import deque
+from typing import Any
+
+import viser
+
+from fsm_balance.gui.folders import BalanceFolder, FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
+from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, resolve_host
+from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
+from fsm_balance.gui.snapshot import Sampler, Snapshot
+
+__all__ = ["Panel", "PanelError", "resolve_host"]
+
+log = logging.getLogger("fsm_balance.gui")
+
+SWITCH_INTERVAL = 0.001  # [s] GIL switch interval while the panel runs
+
+
+class Panel:
+    """The viser panel of one run: 3D view, FSM/Push/Tasks/Balance folders, live plots."""
+
+    RENDER_HZ = 25.0
+    PLOT_HZ = 5.0
+    STATUS_HZ = 2.0
+
+    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080) -> None:
+        check_bind(host)
+        self.ctl = ctl
+        self.host = host
+        self.requested_port = int(port)
+        self.server: viser.ViserServer | None = None
+        self.frame_ms: deque[float] = deque(maxlen=2000)  # render cost per frame [ms]
+        self._paused = threading.Event()
+        self._reset = threading.Event()
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._switch_interval = sys.getswitchinterval()
+        self._errors: set[str] = set()
+
+    # -- what the runner uses ----------------------------------------------------------------
+    @property
+    def paused(self) -> bool:
+        """True while the user has paused the loop (the runner then skips ticks)."""
+        return self._paused.is_set()
+
+    def set_paused(self, value: bool) -> None:
+        (self._paused.set if value else self._paused.clear)()
+        self.fsm.show_paused(value)
+
+    def request_reset(self) -> None:
+        self._reset.set()
+
+    def take_reset(self) -> bool:
+        """True once per press of Reset: the runner then rebuilds the controller and calls :meth:`attach`."""
+        if self._reset.is_set():
+            self._reset.clear()
+            return True
+        return False
+
+    def attach(self, ctl: Any) -> None:
+        """Follow a new controller (after Reset); call between ticks, from the loop's thread."""
+        old = self.ctl
+        if self.sampler in old.tick_hooks:
+            old.tick_hooks.remove(self.sampler)
+        self.ctl = ctl
+        self.sampler.generation += 1
+        self.sampler.plots.clear()
+        ctl.tick_hooks.append(self.sampler)
+        self.sampler.publish(ctl)
+
+    def post(self, kind: str, apply: Any, **data: Any) -> None:
+        """Queue a command on the current controller (applied at the start of its next tick)."""
+        self.ctl.post(kind, apply, **data)
+
+    @property
+    def port(self) -> int:
+        return self.server.get_port() if self.server is not None else self.requested_port
+
+    @property
+    def url(self) -> str:
+        return f"http://{self.host}:{self.port}"
+
+    # -- lifecycle ---------------------------------------------------------------------------
+    def start(self) -> None:
+        """Bind, build the scene and the GUI, hook the tick, start the render thread."""
+        model, info = build_display_model(self.ctl)  # before binding: a bad scene fails without a server
+        with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the runner prints the URL
+            server = viser.ViserServer(host=self.host, port=self.requested_port, label="fsm_balance", verbose=False)
+        if self.requested_port != 0 and server.get_port() != self.requested_port:
+            server.stop()  # viser silently moves to the next free port: a test or a user would reach another panel
+            raise PanelError(f"port {self.requested_port} is in use; pick another with --port (0: any free port)")
+        server.request_share_url = _no_share_url  # type: ignore[method-assign]  # no public tunnel to a loopback panel
+        self.server = server
+        try:
+            self._build(server, model, info)
+        except BaseException:
+            self.server = None
+            server.stop()
+            raise
+        self.ctl.tick_hooks.append(self.sampler)
+        self.sampler.publish(self.ctl)
+        self._switch_interval = sys.getswitchinterval()
+        sys.setswitchinterval(min(self._switch_interval, SWITCH_INTERVAL))
+        self._stop.clear()
+        self._thread = threading.Thread(target=self._render_loop, name="fsm_balance-panel", daemon=True)
+        self._thread.start()
+
+    def _build(self, server: viser.ViserServer, model: Any, info: Any) -> None:
+        """The scene and the GUI folders (mc_rtc's panel order: FSM first)."""
+        ctl = self.ctl
+        server.gui.configure_theme(control_layout="floating", control_width="medium", dark_mode=False, show_logo=False,
+                                   show_share_button=False)
+        server.initial_camera.position = (2.1, -1.5, 1.25)
+        server.initial_camera.look_at = (0.0, 0.0, 0.65)
+        server.initial_camera.up = (0.0, 0.0, 1.0)
+        self.model = model
+        self.world = WorldView(server, model, info)
+        self.ghost = GhostRobot(server, model, info)
+        self.overlays = Overlays(server, model, info.floor_z)
+
+        sensors = [fs.surface for fs in ctl.module.config.force_sensors.values()]
+        self.sampler = Sampler(sensors)
+        gui = server.gui
+        self.status = gui.add_markdown("starting…")
+        robot_bodies = [model.body(int(b)).name for b in info.robot_body_ids]
+        default_body = next((b for b in (ctl.module.config.torso_body, info.root_body) if b in robot_bodies), robot_bodies[0])
+        names = ctl.state_names()
+        raw_states = ctl.scenario.config.states
+        own = [str(k) for k in raw_states if str(k) in names] if isinstance(raw_states, dict) else []
+        states = own + [n for n in names if n not in own]  # the scenario's states first, then the built-in types
+        self.fsm = FsmFolder(self, gui, states, ctl.scenario.init if ctl.scenario.init in states else states[0])
+        self.push = PushFolder(self, gui, robot_bodies, default_body)
+        self.balance = BalanceFolder(self, gui)
+        self.tasks = TasksFolder(self, gui)
+        self.plots = PlotsFolder(self, gui, self.sampler.plots,
+                                 {s: ctl.module.surfaces[s].half_extents for s in sensors if s in ctl.module.surfaces})
+        self.scene_folder = SceneFolder(self, gui)
+
+    def stop(self) -> None:
+        """Stop rendering, unhook the tick, close the server."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+            self._thread = None
+        sampler = getattr(self, "sampler", None)
+        if sampler is not None and sampler in self.ctl.tick_hooks:
+            self.ctl.tick_hooks.remove(sampler)
+        sys.setswitchinterval(self._switch_interval)
+        if self.server is not None:
+            self.server.stop()
+            self.server = None
+
+    # -- the render thread -------------------------------------------------------------------
+    def _render_loop(self) -> None:
+        period = 1.0 / self.RENDER_HZ
+        plot_period, status_period = 1.0 / self.PLOT_HZ, 1.0 / self.STATUS_HZ
+        last: Snapshot | None = None
+        next_frame = time.perf_counter()
+        next_plot = next_status = next_frame
+        rate = _Rate()
+        while not self._stop.is_set():
+            self.sampler.request()
+            snap = self.sampler.wait(last, period)
+            now = time.perf_counter()
+            if snap is not None and snap is not last:
+                t0 = time.perf_counter()
+                self._guard("scene", self._draw, snap)
+                self.frame_ms.append((time.perf_counter() - t0) * 1e3)
+                rate.add(now, snap)
+                last = snap
+            if snap is not None and now >= next_plot:
+                next_plot = now + plot_period
+                self._guard("plots", self.plots.update, snap)
+            if snap is not None and now >= next_status:
+                next_status = now + status_period
+                self._guard("status", self._status, snap, rate.factor())
+            next_frame += period
+            delay = next_frame - time.perf_counter()
+            if delay > 0:
+                self._stop.wait(delay)
+            elif delay < -1.0:
+                next_frame = time.perf_counter()
+
+    def _draw(self, snap: Snapshot) -> None:
+        self.world.update(snap)
+        self.ghost.update(snap)
+        self.overlays.update(snap)
+        self.fsm.update(snap)
+        self.tasks.update(snap)
+        self.balance.update(snap)
+
+    def _status(self, snap: Snapshot, factor: float | None) -> None:
+        state = "**paused**" if self.paused else ("running" if snap.status == "running" else snap.status)
+        rt = f" · {factor:.2f}× real time" if factor is not None and not self.paused else ""
+        frame = sorted(self.frame_ms)[len(self.frame_ms) // 2] if self.frame_ms else 0.0
+        self.status.content = (f"t = {snap.time:.2f} s · {state}{rt}  \n"
+                               f"late ticks {snap.late_ticks} · frame {frame:.1f} ms")
+
+    def _guard(self, what: str, fn: Any, *args: Any) -> None:
+        """A failing frame must not stop the panel: log each kind of failure once."""
+        try:
+            fn(*args)
+        except Exception as exc:
+            key = f"{what}:{type(exc).__name__}"
+            if key not in self._errors:
+                self._errors.add(key)
+                log.exception("panel %s update failed: %s", what, exc)
+
+
+def _no_share_url(*_args: Any, **_kwargs: Any) -> None:
+    """viser's share button opens a public tunnel to the panel; refused (the panel can move the robot)."""
+    log.warning("panel: share URL requested and refused")
+
+
+class _Rate:
+    """Simulated seconds per wall second over the last few seconds."""
+
+    def __init__(self, window: float = 2.0) -> None:
+        self.window = window
+        self.samples: deque[tuple[float, float, int]] = deque()
+
+    def add(self, wall: float, snap: Snapshot) -> None:
+        if self.samples and self.samples[-1][2] != snap.generation:
+            self.samples.clear()
+        self.samples.append((wall, snap.time, snap.generation))
+        while self.samples and wall - self.samples[0][0] > self.window:
+            self.samples.popleft()
+
+    def factor(self) -> float | None:
+        if len(self.samples) < 2:
+            return None
+        (w0, t0, _), (w1, t1, _) = self.samples[0], self.samples[-1]
+        return (t1 - t0) / (w1 - w0) if w1 > w0 else None

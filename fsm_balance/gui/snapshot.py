@@ -1,0 +1,267 @@
+"""What the panel reads of the controller: a snapshot taken inside the tick, and plot samples.
+
+The render thread never reads the controller. :class:`Sampler` is one of ``ctl.tick_hooks``:
+at the end of every tick it appends one row of plot samples (a few microseconds), and, when the
+render thread has asked for one, it copies what a frame needs into an immutable
+:class:`Snapshot` (tens of microseconds, at the render rate only).
+"""
+
+from __future__ import annotations
+
+import threading
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from fsm_balance.control.metrics import cop_in_surface
+from fsm_balance.solver.task import FrameTask
+
+MIN_NORMAL_FORCE = 5.0  # [N] below this a contact counts as lifted (same as the metrics)
+PLOT_HISTORY = 2400  # ticks kept for the live plots (12 s at 5 ms)
+
+
+@dataclass(frozen=True)
+class TaskView:
+    """One QP task as the Tasks folder shows it."""
+
+    name: str
+    type: str
+    weight: float
+    stiffness: float
+    damping: float
+    eval: float
+    target: str | None  # "pose", "position", "orientation", "com": what a gizmo can edit
+    position: np.ndarray | None = None  # [m] world target (orientation tasks: the frame's current position)
+    rotation: np.ndarray | None = None  # (3, 3) world target
+
+
+@dataclass(frozen=True)
+class ContactView:
+    """A contact of the controller's set, with its measured (and reference) wrench."""
+
+    surface: str
+    env_surface: str
+    rotation: np.ndarray  # (3, 3) world <- surface (simulated robot)
+    position: np.ndarray  # (3,) [m] world
+    half_extents: tuple[float, float]  # [m]
+    force: np.ndarray | None  # (3,) [N] environment on robot, surface frame
+    torque: np.ndarray | None  # (3,) [N.m] surface frame, about its origin
+    force_ref: np.ndarray | None  # (3,) [N] world, published by the compliant balance
+
+    @property
+    def loaded(self) -> bool:
+        return self.force is not None and float(self.force[2]) > MIN_NORMAL_FORCE
+
+    def cop_world(self) -> np.ndarray | None:
+        """The CoP [m] in world coordinates, None when the contact carries no load."""
+        if not self.loaded:
+            return None
+        cop = cop_in_surface(self.force, self.torque)
+        return self.position + self.rotation @ np.array([cop[0], cop[1], 0.0])
+
+    def corners_world(self) -> np.ndarray:
+        """(4, 3) [m] rectangle corners in world coordinates."""
+        hx, hy = self.half_extents
+        local = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
+        return self.position + local @ self.rotation.T
+
+
+@dataclass(frozen=True)
+class BalanceView:
+    """The running CompliantBalance state's tuning knobs."""
+
+    ident: int  # id() of the state object: a new state rebuilds the folder
+    name: str
+    enabled: bool
+    captured: bool
+    surfaces: tuple[str, ...]
+    w: dict[str, tuple[np.ndarray, np.ndarray]]  # surface -> (force (3,), moment (3,)) trade-off weights
+    q_scale: dict[str, float]
+    gain_ms: float
+    gain_method: str
+    gain_count: int
+
+
+@dataclass(frozen=True)
+class FsmView:
+    """One FSM level (main first, then nested Meta FSMs)."""
+
+    name: str
+    current: str
+    next: str
+    waiting: bool
+    complete: bool
+    active: bool  # a state is running (False after Interrupt)
+
+
+@dataclass(frozen=True)
+class Snapshot:
+    """Everything one rendered frame needs, copied inside the tick."""
+
+    generation: int  # bumped by Panel.attach (a reset controller)
+    time: float  # [s] simulated
+    ticks: int
+    late_ticks: int
+    status: str
+    body_xpos: np.ndarray  # (nbody, 3) [m] simulated world, MuJoCo body order
+    body_xquat: np.ndarray  # (nbody, 4) wxyz
+    q_control: np.ndarray  # (nq,) the QP robot, pinocchio order
+    com: np.ndarray  # (3,) [m] measured CoM
+    com_reference: np.ndarray | None
+    contacts: tuple[ContactView, ...]
+    fsm: tuple[FsmView, ...]
+    tasks: tuple[TaskView, ...]
+    balance: BalanceView | None
+    pushes: tuple[tuple[str, np.ndarray], ...]  # active pushes: (body, force [N] world)
+    messages: int = 0
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
+def _task_view(task: Any) -> TaskView:
+    target: str | None = None
+    position = rotation = None
+    if getattr(task, "stiffness", 0.0) > 0.0:
+        if isinstance(task, FrameTask):
+            target = {(0, 6): "pose", (0, 3): "position", (3, 6): "orientation"}.get((task.rows.start, task.rows.stop))
+            rotation = np.array(task.target_rotation, dtype=float)
+            position = (np.array(task.target_position, dtype=float) if target != "orientation"
+                        else task.model.frame_pose(task.frame)[1].copy())
+        elif task.placo_kind == "com" and hasattr(task, "target"):
+            target = "com"
+            position = np.array(task.target, dtype=float)
+    return TaskView(task.name, type(task).__name__, float(task.weight), float(task.stiffness), float(task.damping),
+                    float(task.eval()), target, position, rotation)
+
+
+def _balance_view(balance: Any) -> BalanceView:
+    surfaces = tuple(getattr(balance, "active", ()) or ())
+    w = {s: tuple(np.array(x, dtype=float) for x in balance._w(s)) for s in surfaces}
+    return BalanceView(id(balance), balance.name, bool(balance.enabled), bool(getattr(balance, "captured", False)),
+                       surfaces, w, dict(balance.Q_scale), float(getattr(balance, "gain_ms", 0.0)),
+                       str(getattr(balance, "gain_method", "")), int(getattr(balance, "gain_count", 0)))
+
+
+def capture(ctl: Any, generation: int) -> Snapshot:
+    """Copy what a frame needs out of the controller (call from the control thread only)."""
+    sim, data = ctl.sim, ctl.sim.data
+    sites = sim.info.surface_sites
+    contacts = []
+    for contact in ctl.contacts.values():
+        s = contact.robot_surface
+        if s not in sites or s not in ctl.module.surfaces:
+            continue
+        w = ctl.observation.wrenches.get(s)
+        ref = ctl.signals.get(f"balance/{s}/force_ref")
+        sid = sites[s]
+        contacts.append(ContactView(
+            s, contact.env_surface, data.site_xmat[sid].reshape(3, 3).copy(), data.site_xpos[sid].copy(),
+            ctl.module.surfaces[s].half_extents,
+            None if w is None else np.array(w[0], dtype=float), None if w is None else np.array(w[1], dtype=float),
+            None if ref is None else np.array(ref, dtype=float),
+        ))
+    fsm = tuple(FsmView(ex.name, ex.curr_state, ex.next_state, bool(ex.waiting), bool(ex.complete), ex.state is not None)
+                for ex in ctl.executors)
+    balance = getattr(ctl, "balance", None)
+    now = ctl.time
+    pushes = tuple((p["body"], np.array(p["force"], dtype=float)) for p in ctl.pushes[-8:]
+                   if p["time"] <= now < p["time"] + p["duration"])
+    return Snapshot(
+        generation=generation, time=float(now), ticks=int(ctl.ticks), late_ticks=int(ctl.metrics.late_ticks),
+        status=str(ctl.status), body_xpos=data.xpos.copy(), body_xquat=data.xquat.copy(), q_control=np.array(ctl.q, dtype=float),
+        com=np.array(ctl.real.com(), dtype=float),
+        com_reference=None if ctl.com_reference is None else np.array(ctl.com_reference, dtype=float),
+        contacts=tuple(contacts), fsm=fsm, tasks=tuple(_task_view(t) for t in ctl.solver.tasks),
+        balance=None if balance is None else _balance_view(balance), pushes=pushes, messages=len(ctl.messages),
+    )
+
+
+class PlotBuffer:
+    """A ring of per-tick samples: time, CoM error (3), then per surface CoP x/y, measured and reference normal force."""
+
+    PER_SURFACE = ("cop_x", "cop_y", "fn", "fn_ref")
+
+    def __init__(self, surfaces: list[str], history: int = PLOT_HISTORY) -> None:
+        self.surfaces = list(surfaces)
+        self.columns = 4 + len(self.PER_SURFACE) * len(self.surfaces)
+        self._rows = np.full((history, self.columns), np.nan)
+        self._next = 0
+        self._count = 0
+        self._lock = threading.Lock()
+
+    def clear(self) -> None:
+        with self._lock:
+            self._rows[:] = np.nan
+            self._next = self._count = 0
+
+    def append(self, ctl: Any) -> None:
+        """One row from the tick that just ran (control thread)."""
+        row = np.full(self.columns, np.nan)
+        row[0] = ctl.time
+        if ctl.com_reference is not None:
+            row[1:4] = ctl.real.com() - ctl.com_reference
+        signals = ctl.signals
+        for i, s in enumerate(self.surfaces):
+            o = 4 + len(self.PER_SURFACE) * i
+            stats = signals.get(f"contact/{s}")
+            if stats is not None:
+                if float(stats["normal_force"]) > MIN_NORMAL_FORCE:
+                    row[o], row[o + 1] = stats["cop_x"], stats["cop_y"]
+                row[o + 2] = stats["normal_force"]
+            ref = signals.get(f"balance/{s}/force_ref")
+            if ref is not None:
+                normal = ctl.real.frame_pose(s)[0][:, 2]
+                row[o + 3] = float(normal @ np.asarray(ref, dtype=float))
+        with self._lock:
+            self._rows[self._next] = row
+            self._next = (self._next + 1) % len(self._rows)
+            self._count = min(self._count + 1, len(self._rows))
+
+    def window(self, seconds: float, max_points: int) -> np.ndarray:
+        """The last ``seconds`` of samples, oldest first, decimated to at most ``max_points`` rows."""
+        with self._lock:
+            n = self._count
+            rows = np.roll(self._rows, -self._next, axis=0)[len(self._rows) - n:] if n else self._rows[:0]
+        if n == 0:
+            return rows
+        rows = rows[rows[:, 0] >= rows[-1, 0] - seconds]
+        step = max(1, int(np.ceil(len(rows) / max_points)))
+        return rows[::-1][::step][::-1]
+
+
+class Sampler:
+    """The panel's tick hook: plot samples every tick, a snapshot when the render thread asks."""
+
+    def __init__(self, surfaces: list[str]) -> None:
+        self.plots = PlotBuffer(surfaces)
+        self.generation = 0
+        self._want = threading.Event()
+        self._cv = threading.Condition()
+        self._latest: Snapshot | None = None
+
+    def __call__(self, ctl: Any) -> None:
+        self.plots.append(ctl)
+        if self._want.is_set():
+            self._want.clear()
+            self.publish(ctl)
+
+    def publish(self, ctl: Any) -> None:
+        """Take a snapshot now (control thread, or the runner thread between ticks)."""
+        snap = capture(ctl, self.generation)
+        with self._cv:
+            self._latest = snap
+            self._cv.notify_all()
+
+    def request(self) -> None:
+        """Ask the next tick for a snapshot (render thread)."""
+        self._want.set()
+
+    def latest(self) -> Snapshot | None:
+        with self._cv:
+            return self._latest
+
+    def wait(self, after: Snapshot | None, timeout: float) -> Snapshot | None:
+        """A snapshot newer than ``after``, or the latest one after ``timeout`` [s] (paused loop)."""
+        with self._cv:
+            self._cv.wait_for(lambda: self._latest is not after, timeout)
+            return self._latest

@@ -1,0 +1,105 @@
+"""The panel on a real controller in this process: its widgets only post commands, the tick applies them."""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+import pytest
+
+from conftest import SCENARIO
+from ws_client import ViserWsClient
+
+
+@pytest.fixture(scope="module")
+def live() -> Iterator[tuple[Any, Any, ViserWsClient]]:
+    from fsm_balance.config.loader import load_scenario
+    from fsm_balance.control.controller import Controller
+    from fsm_balance.gui.panel import Panel
+
+    ctl = Controller(load_scenario(SCENARIO, []))
+    for _ in range(5):
+        ctl.tick()
+    panel = Panel(ctl, port=0)
+    panel.start()
+    client = ViserWsClient(f"ws://127.0.0.1:{panel.port}")
+    try:
+        yield ctl, panel, client
+    finally:
+        client.close()
+        panel.stop()
+
+
+def _drain(ctl: Any, client: ViserWsClient, kind: str, timeout: float = 10.0) -> None:
+    """Wait until the panel's command reached the controller's queue."""
+    t0 = time.monotonic()
+    while not any(cmd.kind == kind for cmd in list(ctl.commands.queue)):
+        assert time.monotonic() - t0 < timeout, f"no '{kind}' command posted"
+        time.sleep(0.01)
+
+
+def test_push_is_posted_not_applied(live: tuple[Any, Any, ViserWsClient]) -> None:
+    ctl, _panel, client = live
+    before = len(ctl.pushes)
+    client.set_value("Magnitude [N]", 150.0, "Number")
+    client.set_value("Direction", "left", "Dropdown")
+    client.click("Push")
+    _drain(ctl, client, "push")
+    assert len(ctl.pushes) == before  # the GUI thread never touches the controller
+    ctl.tick()
+    push = ctl.pushes[-1]
+    assert push["source"] == "panel" and push["body"] == ctl.module.config.torso_body
+    assert np.linalg.norm(push["force"]) == pytest.approx(150.0)
+    assert push["force"][1] > 140.0  # "left" in the robot's heading (it faces +x)
+    assert any(e["kind"] == "panel" and e["command"] == "push" for e in ctl.events)
+
+
+def test_task_weight_edit_goes_through_the_tick(live: tuple[Any, Any, ViserWsClient]) -> None:
+    ctl, _panel, client = live
+    client.find("Weight", "Number", within="FSM_posture")
+    client.set_value("Weight", 7.5, "Number", within="FSM_posture")
+    _drain(ctl, client, "set_task")
+    assert ctl.posture_task.weight != 7.5
+    ctl.tick()
+    assert ctl.posture_task.weight == 7.5
+
+
+def test_com_target_gizmo_exists(live: tuple[Any, Any, ViserWsClient]) -> None:
+    _ctl, panel, client = live
+    client.find("Target gizmo", "Checkbox", within="Stand_com")
+    assert "Stand_com" in panel.tasks.entries and panel.tasks.entries["Stand_com"].gizmo is not None
+
+
+def test_next_state_and_force_transition_are_posted(live: tuple[Any, Any, ViserWsClient]) -> None:
+    ctl, _panel, client = live
+    assert client.wait_for(lambda c: c.entry("Next state", "Button")["props"].get("disabled") is False, 10.0)
+    client.click("Next state")
+    _drain(ctl, client, "next")
+    assert ctl.executor.curr_state == "Stand"
+    ctl.tick()
+    ctl.tick()
+    assert ctl.executor.curr_state == "Balance"
+    client.set_value("Force transition", "Stand", "Dropdown")
+    client.click("Force transition", within="FSM")
+    _drain(ctl, client, "force_transition")
+    ctl.tick()
+    ctl.tick()
+    assert ctl.executor.curr_state == "Stand"
+
+
+def test_pause_and_reset_are_panel_flags(live: tuple[Any, Any, ViserWsClient]) -> None:
+    _ctl, panel, client = live
+    client.click("Pause")
+    assert client.wait_for(lambda c: c._match("Resume", "Button", None) is not None, 10.0)
+    assert panel.paused
+    client.click("Resume")
+    assert client.wait_for(lambda c: c._match("Pause", "Button", None) is not None, 10.0)
+    assert not panel.paused
+    client.click("Reset")
+    t0 = time.monotonic()
+    while not panel.take_reset():
+        assert time.monotonic() - t0 < 10.0, "Reset did not reach the panel"
+        time.sleep(0.01)
+    assert not panel.take_reset()  # once per press
