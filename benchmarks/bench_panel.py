@@ -6,7 +6,9 @@ runner's pacing (a tick is *late* when it starts more than one period behind sch
 - ``baseline``: no panel (what the machine gives a real-time loop at all);
 - ``panel``: the panel, one client connected (``--client ws``: a headless websocket client in
   another process; ``chromium``: headless Chromium through Playwright);
-- ``ghost``: the same with the control-robot ghost shown.
+- ``ghost``: the same with the control-robot ghost shown;
+- ``connect``: the panel, the client connecting 2 s into the run (the scene replay to a new
+  client happens while the loop runs).
 
 Then, with a client connected, it times each render step per frame (mjviser world, ghost,
 overlays, plots) and the alternative the panel did not choose for the robot: viser's
@@ -52,11 +54,14 @@ def _client(kind: str, port: int, seconds: float) -> subprocess.Popen[bytes] | N
     return subprocess.Popen([sys.executable, "-c", code])
 
 
-def _realtime(ctl: Any, duration: float) -> dict[str, Any]:
-    """The runner's pacing loop, instrumented."""
+def _realtime(ctl: Any, duration: float, at: float = float("inf"), action: Any = None) -> dict[str, Any]:
+    """The runner's pacing loop, instrumented; ``action()`` runs once at simulated time ``at``."""
     late, lateness, ticks = 0, [], []
     next_tick = time.perf_counter()
     while ctl.time < duration - 1e-9:
+        if ctl.time >= at and action is not None:
+            action()
+            action = None
         now = time.perf_counter()
         lateness.append(now - next_tick)
         if now > next_tick + ctl.dt:
@@ -199,9 +204,16 @@ def main(argv: list[str] | None = None) -> int:
             panel.start()
             report.setdefault("panel_start_s", round(time.perf_counter() - t0, 2))
             panel.ghost.visible = mode == "ghost"
-            client = _client(args.client, panel.port, args.duration + 15.0)
-            time.sleep(8.0 if args.client == "chromium" else 3.0)  # connected, initial scene sent
-        result = _realtime(ctl, args.duration)
+            if mode != "connect":
+                client = _client(args.client, panel.port, args.duration + 15.0)
+                time.sleep(8.0 if args.client == "chromium" else 3.0)  # connected, initial scene sent
+        clients: list[Any] = []
+        if mode == "connect" and panel is not None:
+            port = panel.port
+            result = _realtime(ctl, args.duration, 2.0, lambda: clients.append(_client(args.client, port, args.duration + 15.0)))
+            client = clients[0] if clients else None
+        else:
+            result = _realtime(ctl, args.duration)
         if panel is not None:
             fm = sorted(panel.frame_ms)
             result["frame_ms_median"] = round(fm[len(fm) // 2], 2) if fm else None

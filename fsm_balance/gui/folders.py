@@ -349,7 +349,7 @@ class BalanceFolder:
         value = bool(event.target.value)
 
         def apply(c: Any) -> None:
-            if c.balance is not None:
+            if getattr(c, "balance", None) is not None:
                 c.balance.enabled = value
 
         self.panel.post("balance_enabled", apply, enabled=value)
@@ -361,7 +361,7 @@ class BalanceFolder:
             force, moment = [float(v) for v in wf.value], [float(v) for v in wm.value]
 
             def apply(c: Any) -> None:
-                if c.balance is not None:
+                if getattr(c, "balance", None) is not None:
                     c.balance.set_w(surface, np.array(force), np.array(moment))
 
             self.panel.post("balance_w", apply, surface=surface, force=force, moment=moment)
@@ -375,7 +375,7 @@ class BalanceFolder:
             value = float(event.target.value)
 
             def apply(c: Any) -> None:
-                if c.balance is not None:
+                if getattr(c, "balance", None) is not None:
                     c.balance.Q_scale[block] = value
 
             self.panel.post("balance_q_scale", apply, block=block, scale=value)
@@ -384,7 +384,7 @@ class BalanceFolder:
 
     def _recompute(self, _event: Any) -> None:
         def apply(c: Any) -> None:
-            if c.balance is not None:
+            if getattr(c, "balance", None) is not None:
                 self.recompute_ms = float(c.balance.recompute(c))
 
         self.panel.post("balance_recompute", apply)

@@ -9,7 +9,7 @@ render thread has asked for one, it copies what a frame needs into an immutable
 from __future__ import annotations
 
 import threading
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -114,8 +114,6 @@ class Snapshot:
     tasks: tuple[TaskView, ...]
     balance: BalanceView | None
     pushes: tuple[tuple[str, np.ndarray], ...]  # active pushes: (body, force [N] world)
-    messages: int = 0
-    extra: dict[str, Any] = field(default_factory=dict)
 
 
 def _task_view(task: Any) -> TaskView:
@@ -172,7 +170,7 @@ def capture(ctl: Any, generation: int) -> Snapshot:
         com=np.array(ctl.real.com(), dtype=float),
         com_reference=None if ctl.com_reference is None else np.array(ctl.com_reference, dtype=float),
         contacts=tuple(contacts), fsm=fsm, tasks=tuple(_task_view(t) for t in ctl.solver.tasks),
-        balance=None if balance is None else _balance_view(balance), pushes=pushes, messages=len(ctl.messages),
+        balance=None if balance is None else _balance_view(balance), pushes=pushes,
     )
 
 

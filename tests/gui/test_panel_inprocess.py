@@ -66,10 +66,23 @@ def test_task_weight_edit_goes_through_the_tick(live: tuple[Any, Any, ViserWsCli
     assert ctl.posture_task.weight == 7.5
 
 
-def test_com_target_gizmo_exists(live: tuple[Any, Any, ViserWsClient]) -> None:
-    _ctl, panel, client = live
+def test_dragging_the_com_gizmo_moves_the_target(live: tuple[Any, Any, ViserWsClient]) -> None:
+    ctl, panel, client = live
     client.find("Target gizmo", "Checkbox", within="Stand_com")
-    assert "Stand_com" in panel.tasks.entries and panel.tasks.entries["Stand_com"].gizmo is not None
+    task = next(t for t in ctl.solver.tasks if t.name == "Stand_com")
+    goal = task.target + np.array([0.02, -0.01, -0.03])
+    name = "/targets/Stand_com"
+    client.send({"type": "TransformControlsDragStartMessage", "name": name})
+    client.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0], "position": goal.tolist()})
+    client.send({"type": "TransformControlsDragEndMessage", "name": name})
+    _drain(ctl, client, "set_task_target")
+    assert not np.allclose(task.target, goal)
+    ctl.tick()
+    np.testing.assert_allclose(task.target, goal)
+    t0 = time.monotonic()
+    while panel.tasks.entries["Stand_com"].dragging:  # the drag's end releases the gizmo to follow the target again
+        assert time.monotonic() - t0 < 10.0, "drag never ended"
+        time.sleep(0.01)
 
 
 def test_next_state_and_force_transition_are_posted(live: tuple[Any, Any, ViserWsClient]) -> None:
