@@ -31,7 +31,7 @@ import multiprocessing
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -115,28 +115,28 @@ def parse_ladder(text: str) -> tuple[float, ...]:
         else:
             values = [float(p) for p in text.split(",") if p.strip()]
     except ValueError:
-        raise ConfigError(f"--ladder: expected start:stop:step (step > 0, stop >= start) or a comma list of newtons, got '{text}'",
+        raise ConfigError(f"expected start:stop:step (step > 0, stop >= start) or a comma list of newtons, got '{text}'",
                           mark=Mark("--ladder", 0)) from None
     if not values or any(v <= 0 or not math.isfinite(v) for v in values):
-        raise ConfigError(f"--ladder: magnitudes must be positive, got '{text}'", mark=Mark("--ladder", 0))
+        raise ConfigError(f"magnitudes must be positive, got '{text}'", mark=Mark("--ladder", 0))
     return tuple(sorted({round(v, 9) for v in values}))
 
 
 def parse_direction(text: str) -> tuple[float, float, float]:
-    """``x``, ``-x``, ``+y``, ``z``, or ``[dx, dy, dz]``-like ``1,1,0`` → a unit vector (world)."""
+    """``x``, ``-x``, ``+y``, ``z``, ... → the unit vector of that world axis."""
     t = text.strip().lower()
     axes = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "z": (0.0, 0.0, 1.0)}
     sign = -1.0 if t.startswith("-") else 1.0
     name = t.lstrip("+-")
     if name in axes:
         return tuple(sign * c for c in axes[name])  # type: ignore[return-value]
-    raise ConfigError(f"--directions: unknown direction '{text}' (use x, -x, y, -y, z, -z)", mark=Mark("--directions", 0))
+    raise ConfigError(f"unknown direction '{text}' (use x, -x, y, -y, z, -z)", mark=Mark("--directions", 0))
 
 
 def _names(text: str, option: str) -> list[str]:
     names = [n.strip() for n in text.split(",") if n.strip()]
     if not names:
-        raise ConfigError(f"{option}: give at least one name", mark=Mark(option, 0))
+        raise ConfigError("give at least one name", mark=Mark(option, 0))
     return names
 
 
@@ -150,7 +150,7 @@ def floor_overrides(scenario: Scenario, floor: str, pads: tuple[float, ...] | No
             return ["environment.floor.type=pads"]
         gains = pads if pads is not None else DEFAULT_PADS
         return ["environment.floor.type=pads", *(f"environment.floor.{k}={v!r}" for k, v in zip(PAD_KEYS, gains))]
-    raise ConfigError(f"--floor: unknown floor '{floor}' (rigid or pads)", mark=Mark("--floor", 0))
+    raise ConfigError(f"unknown floor '{floor}' (rigid or pads)", mark=Mark("--floor", 0))
 
 
 def push_override(body: str, force: Sequence[float], at: float, duration: float) -> str:
@@ -289,11 +289,11 @@ def build_cases(args: argparse.Namespace) -> list[Case]:
     floors = _names(args.floor, "--floor")
     directions = _names(args.directions, "--directions")
     if args.selector not in base.library.defs:
-        raise ConfigError(f"--selector: the scenario has no state '{args.selector}' (states: {', '.join(sorted(base.library.defs))})",
+        raise ConfigError(f"the scenario has no state '{args.selector}' (states: {', '.join(sorted(base.library.defs))})",
                           mark=Mark("--selector", 0))
     for c in controllers:
         if c not in base.library:
-            raise ConfigError(f"--controllers: the scenario has no state '{c}' (states: {', '.join(base.library.names())})",
+            raise ConfigError(f"the scenario has no state '{c}' (states: {', '.join(base.library.names())})",
                               mark=Mark("--controllers", 0))
     pads = None
     if args.pads is not None:
@@ -302,16 +302,16 @@ def build_cases(args: argparse.Namespace) -> list[Case]:
         except ValueError:
             pads = ()
         if len(pads) != 4 or any(v < 0 for v in pads):
-            raise ConfigError(f"--pads: expected four non-negative gains KL,DL,KA,DA, got '{args.pads}'", mark=Mark("--pads", 0))
+            raise ConfigError(f"expected four non-negative gains KL,DL,KA,DA, got '{args.pads}'", mark=Mark("--pads", 0))
     if not args.push_duration > 0 or not args.tail > 0:
-        raise ConfigError("--push-duration and --tail must be > 0", mark=Mark("--tail", 0))
+        raise ConfigError("--push-duration and --tail must be > 0", mark=Mark("compare", 0))
     if args.jobs < 1:
-        raise ConfigError("--jobs must be >= 1", mark=Mark("--jobs", 0))
+        raise ConfigError("must be >= 1", mark=Mark("--jobs", 0))
     ladder = parse_ladder(args.ladder)
     units = {d: parse_direction(d) for d in directions}
     body = args.body or base.module.config.torso_body
     if not body:
-        raise ConfigError("--body: the robot module names no torso_body; give the pushed body", mark=Mark("--body", 0))
+        raise ConfigError("the robot module names no torso_body; give the pushed body", mark=Mark("--body", 0))
     scripted = base.config.perturbations
     push_at = args.push_at if args.push_at is not None else (scripted[0].at if scripted else DEFAULT_PUSH_AT)
     cases = []
@@ -329,20 +329,33 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(sys.argv[1:] if argv is None else argv)
     cases = build_cases(args)
     wall0 = time.perf_counter()
+    results: list[CaseResult | None] = [None] * len(cases)
+
+    def done(i: int, r: CaseResult) -> None:
+        results[i] = r
+        finished = sum(x is not None for x in results)
+        best = f"{r.max_survived:g} N" if r.max_survived is not None else f"< {cases[i].ladder[0]:g} N"
+        print(f"[{finished}/{len(cases)}] {r.controller} {r.floor} {r.direction}: survived {best} ({len(r.runs)} runs, "
+              f"{time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
+
     if args.jobs > 1 and len(cases) > 1:
         with ProcessPoolExecutor(max_workers=min(args.jobs, len(cases)), mp_context=multiprocessing.get_context("spawn")) as pool:
-            results = list(pool.map(run_case, cases))
+            futures = {pool.submit(run_case, c): i for i, c in enumerate(cases)}
+            for future in as_completed(futures):
+                done(futures[future], future.result())
     else:
-        results = [run_case(c) for c in cases]
+        for i, c in enumerate(cases):
+            done(i, run_case(c))
     wall = time.perf_counter() - wall0
-    print(format_table(results, cases))
-    print(f"\n{sum(len(r.runs) for r in results)} runs in {wall:.1f} s wall")
+    finished = [r for r in results if r is not None]
+    print(format_table(finished, cases))
+    print(f"\n{sum(len(r.runs) for r in finished)} runs in {wall:.1f} s wall")
     if args.json is not None:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         payload = {"config": str(args.config), "overrides": list(args.overrides), "criterion": CRITERIA[args.criterion],
                    "push": {"body": cases[0].body, "at": cases[0].push_at, "duration": cases[0].push_duration, "tail": cases[0].tail},
                    "ladder": list(cases[0].ladder), "search": args.search,
-                   "cases": [{**{k: v for k, v in asdict(r).items() if k != "runs"}, "runs": [asdict(x) for x in r.runs]} for r in results]}
+                   "cases": [{**{k: v for k, v in asdict(r).items() if k != "runs"}, "runs": [asdict(x) for x in r.runs]} for r in finished]}
         args.json.write_text(json.dumps(_finite(payload), indent=2) + "\n")
     return EXIT_OK
 
