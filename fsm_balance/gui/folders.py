@@ -203,6 +203,8 @@ class _TaskEntry:
 
     async def _on_gizmo(self, event: Any) -> None:
         self.dragging = event.phase != "end"
+        if event.phase == "start":
+            return
         self.pending = (np.array(event.target.position, dtype=float), np.array(event.target.wxyz, dtype=float))
         if not self.posted:
             self.posted = True

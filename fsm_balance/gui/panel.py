@@ -186,7 +186,7 @@ class Panel:
             now = time.perf_counter()
             if snap is not None and snap is not last:
                 t0 = time.perf_counter()
-                self._guard("scene", self._draw, snap)
+                self._draw(snap)
                 self.frame_ms.append((time.perf_counter() - t0) * 1e3)
                 rate.add(now, snap)
                 last = snap
@@ -204,12 +204,9 @@ class Panel:
                 next_frame = time.perf_counter()
 
     def _draw(self, snap: Snapshot) -> None:
-        self.world.update(snap)
-        self.ghost.update(snap)
-        self.overlays.update(snap)
-        self.fsm.update(snap)
-        self.tasks.update(snap)
-        self.balance.update(snap)
+        """One frame; each part guarded on its own so one failure does not freeze the others."""
+        for part in (self.world, self.ghost, self.overlays, self.fsm, self.tasks, self.balance):
+            self._guard(type(part).__name__, part.update, snap)
 
     def _status(self, snap: Snapshot, factor: float | None) -> None:
         state = "**paused**" if self.paused else ("running" if snap.status == "running" else snap.status)

@@ -1,25 +1,25 @@
 """The panel's 3D scene: the simulated world, the QP robot's ghost, contact and balance overlays.
 
-Rendering choice. Measured on JVRC-1 on compliant pads (``tests/gui/step_by_step.yaml``, one
-websocket client connected; ``benchmarks/bench_panel.py``), per 25 Hz frame, all of it GIL time
-taken from the control loop:
+Rendering choice. Measured on JVRC-1 on compliant pads (``tests/gui/step_by_step.yaml``), one
+websocket client connected, 2 vCPUs (``benchmarks/bench_panel.py``); per 25 Hz frame, median
+(p90), all of it GIL time taken from the control loop:
 
-- viser's ``ViserUrdf.update_cfg``: ~20 ms (yourdfpy FK + a position and a rotation per joint
-  frame) — rejected;
-- a "FastPoser" on ViserUrdf's joint frames (vectorised joint quaternions, only ``wxyz`` sent in
-  one ``server.atomic()``): ~1.8 ms, every frame;
-- mjviser's ``ViserMujocoScene.update_from_arrays``: ~1.7–3.4 ms, every frame (two array props
-  per mesh group, whether the body moved or not); it draws pads and tables for free, but it also
-  sets the environment map and mutates the model's ``vis`` settings, and a second scene for the
-  ghost would reuse its node names;
-- chosen, :class:`BodyMeshes`: one node per body of a display copy of the simulator's own MuJoCo
-  scene (URDF visual meshes added; same bodies in the same order as the simulator, checked),
-  geometry from mjviser's ``merge_geoms``, posed from the body poses the simulator computed
-  (copied in the tick). A node is sent only when its body moved more than 0.2 mm / 0.16°: a
-  robot standing on pads costs ~0.1 ms per frame and a pushed one about what FastPoser costs.
-  What is drawn is what is simulated — robot, pads (moving) and objects — with no kinematics of
-  its own. The ghost (QP robot, off by default) is the same class on ``mj_kinematics`` of
-  ``ctl.q``.
+- viser's ``ViserUrdf.update_cfg``: 11.5 ms (16 ms) — yourdfpy FK, then a position and a
+  rotation per joint frame. Rejected.
+- "FastPoser" on ViserUrdf's joint frames (vectorised joint quaternions, only ``wxyz`` sent, one
+  ``server.atomic()``): 1.3 ms (1.8 ms), every frame; pads and tables to be drawn separately.
+- mjviser's ``ViserMujocoScene.update_from_arrays``: 2.4 ms (3.9 ms), every frame (two array
+  props per mesh group, moved or not). It draws pads and tables for free, but it also sets the
+  environment map, mutates the model's ``vis`` settings, and a second scene (the ghost) would
+  reuse its node names.
+- Chosen, :class:`BodyMeshes`: one node per body of a display copy of the simulator's own
+  MuJoCo scene (URDF visual meshes added; same bodies in the same order as the simulator,
+  checked), geometry from mjviser's ``merge_geoms``, posed from the body poses the simulator
+  computed (copied in the tick). A node is sent only when its body moved more than 0.2 mm /
+  0.16°: 0.01 ms for a robot standing on pads, 2.0 ms (3.3 ms) when every body moved (a push).
+  What is drawn is what is simulated — robot, moving pads, objects — with no kinematics of its
+  own, like mjviser, at FastPoser's cost or less. The ghost (QP robot, off by default) is the
+  same class on ``mj_kinematics`` of ``ctl.q``.
 """
 
 from __future__ import annotations

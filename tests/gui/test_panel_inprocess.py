@@ -40,6 +40,15 @@ def _drain(ctl: Any, client: ViserWsClient, kind: str, timeout: float = 10.0) ->
         time.sleep(0.01)
 
 
+def _tick_until(ctl: Any, condition: Any, timeout: float = 10.0) -> None:
+    """Tick (as the loop would) until ``condition()``: the panel draws from the snapshots ticks take."""
+    t0 = time.monotonic()
+    while not condition():
+        assert time.monotonic() - t0 < timeout, "condition not met"
+        ctl.tick()
+        time.sleep(0.005)
+
+
 def test_push_is_posted_not_applied(live: tuple[Any, Any, ViserWsClient]) -> None:
     ctl, _panel, client = live
     before = len(ctl.pushes)
@@ -76,6 +85,11 @@ def test_dragging_the_com_gizmo_moves_the_target(live: tuple[Any, Any, ViserWsCl
     client.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0], "position": goal.tolist()})
     client.send({"type": "TransformControlsDragEndMessage", "name": name})
     _drain(ctl, client, "set_task_target")
+    entry = panel.tasks.entries["Stand_com"]
+    t0 = time.monotonic()
+    while entry.pending is None or not np.allclose(entry.pending[0], goal):
+        assert time.monotonic() - t0 < 10.0, "the gizmo update did not arrive"
+        time.sleep(0.01)
     assert not np.allclose(task.target, goal)
     ctl.tick()
     np.testing.assert_allclose(task.target, goal)
@@ -100,6 +114,17 @@ def test_next_state_and_force_transition_are_posted(live: tuple[Any, Any, ViserW
     ctl.tick()
     ctl.tick()
     assert ctl.executor.curr_state == "Stand"
+    client.click("Interrupt")
+    _drain(ctl, client, "interrupt")
+    ctl.tick()
+    ctl.tick()
+    assert ctl.executor.state is None
+    _tick_until(ctl, lambda: client.value("Current state", "Text") == "Stand (interrupted)")
+    client.click("Force transition", within="FSM")
+    _drain(ctl, client, "force_transition")
+    ctl.tick()
+    ctl.tick()
+    assert ctl.executor.curr_state == "Stand" and ctl.executor.state is not None
 
 
 def test_pause_and_reset_are_panel_flags(live: tuple[Any, Any, ViserWsClient]) -> None:
