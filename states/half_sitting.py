@@ -15,8 +15,8 @@ from typing import Any
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive
-from fsm_balance.fsm.criteria import CompletionConfig, CompletionCriteria
-from fsm_balance.fsm.state import State, StateConfig
+from fsm_balance.fsm.criteria import CompletionConfig
+from fsm_balance.fsm.posture import PostureStateConfig, PostureTargetState
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -27,23 +27,21 @@ class HalfSittingCoMConfig:
 
 
 @dataclass(frozen=True, kw_only=True)
-class HalfSittingConfig(StateConfig):
-    stiffness: float | None = field(default=None, metadata=check(non_negative))  # [1/s^2] posture stiffness
+class HalfSittingConfig(PostureStateConfig):
     com: HalfSittingCoMConfig | None = field(default_factory=HalfSittingCoMConfig)  # null: no CoM task
     completion: CompletionConfig | None = field(default_factory=lambda: CompletionConfig(eval=0.05))
 
 
-class HalfSitting(State):
+class HalfSitting(PostureTargetState):
     """mc_rtc's HalfSitting, plus the CoM task a floating-base humanoid needs to stand."""
 
     Config = HalfSittingConfig
 
+    def posture_target(self, ctl: Any) -> dict[str, float]:
+        return ctl.robot.half_sitting_posture()  # mc_rtc stance, ankles levelled
+
     def start(self, ctl: Any) -> None:
-        posture = ctl.posture_task
-        self._saved_stiffness = posture.stiffness
-        if self.config.stiffness is not None:
-            posture.set_stiffness(self.config.stiffness)
-        posture.set_target(ctl.robot.half_sitting_posture())  # mc_rtc stance, ankles levelled
+        super().start(ctl)
         self.com_task = None
         if self.config.com is not None:
             feet = ctl.module.config.feet or list(ctl.module.surfaces)[:2]
@@ -55,20 +53,6 @@ class HalfSitting(State):
                 ctl.new_task("com", f"{self.name}_com", {"weight": self.config.com.weight, "stiffness": self.config.com.stiffness, "target": target.tolist()}),
             )
             ctl.com_reference = target
-        self._criteria = CompletionCriteria(self.config.completion, ctl.dt) if self.config.completion else None
-
-    def run(self, ctl: Any) -> bool:
-        if self._criteria is None:
-            self.output("OK")
-            return True
-        self._criteria.tick()
-        if self._criteria.completed(ctl.posture_task):
-            self.output("OK")
-            return True
-        return False
-
-    def teardown(self, ctl: Any) -> None:
-        ctl.posture_task.set_stiffness(self._saved_stiffness)
 
 
 STATES = {"HalfSitting": HalfSitting}

@@ -20,7 +20,9 @@ from fsm_balance.config.yaml_io import MarkedMap, apply_override, deep_merge, lo
 from fsm_balance.errors import ConfigError, Mark, PluginError, TypeMismatchError, UnknownNameError
 from fsm_balance.fsm.executor import StateLibrary, Transition
 from fsm_balance.fsm.loader import build_library, check_init, parse_transitions
+from fsm_balance.fsm.state import State
 from fsm_balance.plugins import Registry, load_registry
+from fsm_balance.solver.task import Task
 from fsm_balance.robot.module import RobotModule, available_robots, load_robot_module
 from fsm_balance.sim.config import EnvironmentConfig, environment_surfaces
 
@@ -111,8 +113,8 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     env_surfaces = environment_surfaces(env_cfg)
 
     try:
-        state_registry = load_registry("states", "STATES", _paths(tree, "StatesPaths", base))
-        task_registry = load_registry("tasks", "TASKS", _paths(tree, "TasksPaths", base))
+        state_registry = load_registry("states", "STATES", _paths(tree, "StatesPaths", base), base=State)
+        task_registry = load_registry("tasks", "TASKS", _paths(tree, "TasksPaths", base), base=Task)
     except PluginError as exc:
         raise ConfigError(str(exc), mark=tree.mark_of("StatesPaths")) from None
 

@@ -103,7 +103,7 @@ class Fsm:
         tree = parse_yaml(textwrap.dedent(text), "fsm.yaml")
         states = load_registry("states", "STATES", [])
         tasks = load_registry("tasks", "TASKS", [task_folder], include_builtin=False)
-        ctx = NameContext({"surface": ["LeftFoot", "RightFoot", "RightHand"], "env_surface": ["floor", "TableTop"]}, {"tasks": tasks})
+        ctx = NameContext({"surface": ["LeftFoot", "RightFoot", "RightHand"], "env_surface": ["floor", "TableTop"], "joint": ["WAIST_P", "WAIST_Y"]}, {"tasks": tasks})
         self.library = build_library(tree.get("states"), tree.get("configs"), states, ctx)
         transitions = parse_transitions(tree.get("transitions"), self.library, mark=tree.mark_of("transitions"))
         init = check_init(tree.get("init"), transitions, self.library, mark=tree.mark_of("init"))

@@ -234,3 +234,21 @@ def test_load_errors_name_file_line_and_suggest(fsm, text, error, needle, line):
     message = str(info.value)
     assert needle in message
     assert f"fsm.yaml:{line}" in message
+
+
+def test_posture_state_sets_targets_and_restores_stiffness(fsm):
+    f = fsm("""
+    states:
+      Bend:
+        base: Posture
+        target: {WAIST_P: 0.3}
+        stiffness: 20.0
+        completion: {timeout: 0.05}
+    transitions:
+      - [Bend, OK, Pause, Auto]
+    """)
+    f.tick()
+    assert f.ctl.posture_task.target == {"WAIST_P": 0.3} and f.ctl.posture_task.stiffness == 20.0
+    f.run_until(lambda: f.executor.curr_state == "Pause")
+    assert f.ctl.posture_task.stiffness == 1.0
+    assert f.ctl.time == pytest.approx(0.06, abs=0.02)
