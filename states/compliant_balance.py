@@ -13,7 +13,9 @@ Per tick (thesis fig. 3.7 / 5.2, SPEC §5–§8):
 
 The reference (state and wrenches) is captured once the robot has settled (``reference``), and
 again whenever the balanced contact set changes; the gain is recomputed then (and cached by
-its inputs). Everything a tuner needs is published each tick (``ctl.publish``).
+its inputs), and the contact-task targets and PD targets move from the previous controller's
+(still evaluated on its own reference) to the new one's over ``switch_blend`` [s], so q̈ does not
+step at the switch. Everything a tuner needs is published each tick (``ctl.publish``).
 """
 
 from __future__ import annotations
@@ -161,6 +163,7 @@ class CompliantBalanceConfig(StateConfig):
     duration: float | None = field(default=None, metadata=check(positive))  # [s] complete after; None: never
     contact_feedback: Literal["control", "measured"] = "control"  # contact kinematics: the QP robot (thesis fig. 3.7) or the observed one
     enabled: bool = True
+    switch_blend: float = field(default=0.3, metadata=check(non_negative))  # [s] old -> new commands after a re-capture; 0: at once
 
 
 class PredictedWrenchLimits:
@@ -256,6 +259,8 @@ class CompliantBalance(State):
         self.base_task = self.add_task(ctl, ctl.new_task("orientation", f"{self.name}_base", {"weight": cfg.base_task.weight, "stiffness": cfg.base_task.stiffness, "damping": cfg.base_task.damping, "body": ctl.module.root_link}))
         self.contact_tasks: dict[str, Any] = {}
         self.active: tuple[str, ...] = ()
+        self._previous: _PreviousController | None = None  # the controller before a re-capture
+        self._blend: _Blend | None = None  # the running old -> new command blend
         ctl.com_reference = ctl.real.com().copy()
         ctl.balance = self
 
@@ -323,6 +328,8 @@ class CompliantBalance(State):
     def capture(self, ctl: Any) -> None:
         """Take the current state and wrenches as the reference; recompute the gain."""
         t0 = time.perf_counter()
+        if self.captured and self._previous is None:
+            self._previous = _PreviousController.of(self)
         surfaces = self.active
         real = ctl.real
         R, _ = _base_state(real)
@@ -351,6 +358,7 @@ class CompliantBalance(State):
         self.reference = {"com": com, "R": R, "kin": kin, "time": ctl.time, "surfaces": surfaces}
         self.com_task.set_target(ctl.robot.com())
         self.base_task.reset()
+        self._start_blend(ctl)
         self.gain_ms = (time.perf_counter() - t0) * 1e3
         self.gain_method = sol.method
         self.gain_count += 1
@@ -395,12 +403,58 @@ class CompliantBalance(State):
         forces, moments = zip(*(self.world_wrench(ctl, s) for s in self.reference["surfaces"]))
         return z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
 
+    # -- contact-set switches: old and new commands blended --------------------------------------
+    def _start_blend(self, ctl: Any) -> None:
+        """After a re-capture, start from the previous controller's commands (its contact
+        accelerations and CoM/base PD targets) and move to the new ones over ``switch_blend``:
+        re-capturing resets x^Δ, z^Δ and the PD targets and changes K, which would otherwise
+        step every contact-task target (and q̈) at the switch."""
+        prev, self._previous = self._previous, None
+        self._blend = None
+        if prev is None or self.config.switch_blend <= 0.0:
+            return
+        self._blend = _Blend(prev, ctl.time, self.com_task.target.copy(), self.base_task.target_rotation.copy())
+        self.com_task.set_target(prev.com_target)
+        self.base_task.set_target(prev.base_target)
+
+    def _blend_commands(self, ctl: Any) -> None:
+        """Mix this tick's contact-task targets with the previous controller's (a contact new to
+        the set starts from zero acceleration: what its rigid contact constraint imposed), then
+        move the PD targets on for the next tick; drop the previous controller once done."""
+        blend = self._blend
+        if blend is None:
+            return
+        tau = min(1.0, (ctl.time + ctl.dt - blend.start) / self.config.switch_blend)
+        a = tau * tau * (3.0 - 2.0 * tau)  # smoothstep: continuous rate at both ends
+        u_old = blend.previous.command(self, ctl)
+        com_acc = self.com_task.desired_acceleration()
+        base_wdot = self.base_task.desired_acceleration()
+        for s in self.reference["surfaces"]:
+            task = self.contact_tasks[s]
+            new = task.target_acceleration.copy()
+            if s in u_old:
+                task.set_com_frame_acceleration(u_old[s][:3], u_old[s][3:], com_acc, base_wdot)
+                old = task.target_acceleration.copy()
+            else:
+                old = np.zeros(6)
+            mixed = (1.0 - a) * old + a * new
+            task.set_world_acceleration(mixed[:3], mixed[3:])
+        nxt = min(1.0, (ctl.time + 2.0 * ctl.dt - blend.start) / self.config.switch_blend)
+        b = nxt * nxt * (3.0 - 2.0 * nxt)
+        self.com_task.set_target((1.0 - b) * blend.previous.com_target + b * blend.com_target)
+        self.base_task.set_target(blend.previous.base_target @ pin.exp3(b * pin.log3(blend.previous.base_target.T @ blend.base_target)))
+        ctl.publish("balance/switch_blend", a)
+        if tau >= 1.0:
+            self._blend = None
+
     # -- lifecycle -----------------------------------------------------------------------------
     def _sync_contacts(self, ctl: Any) -> bool:
         """Follow the controller's contact set; True when it changed (a new reference is due)."""
         wanted = self.wanted_contacts(ctl)
         if wanted == self.active:
             return False
+        if self.captured:
+            self._previous = _PreviousController.of(self)  # before its contact tasks go
         for s in [s for s in self.active if s not in wanted]:
             self.remove_task(ctl, self.contact_tasks.pop(s))
         for s in [s for s in wanted if s not in self.active]:
@@ -439,6 +493,7 @@ class CompliantBalance(State):
                 self.capture(ctl)
         if self.captured and self.enabled:
             self._control(ctl)
+            self._blend_commands(ctl)
         elif self.captured:
             for task in self.contact_tasks.values():
                 task.set_world_acceleration(np.zeros(3), np.zeros(3))
@@ -485,6 +540,59 @@ class CompliantBalance(State):
         if self.captured:
             self.capture(ctl)
         return self.gain_ms
+
+
+@dataclass
+class _PreviousController:
+    """The balance controller as it was before a re-capture: enough to keep computing its u."""
+
+    model: Any
+    trade: Any
+    K: np.ndarray
+    reference: dict[str, Any]
+    tasks: dict[str, Any]  # the contact tasks of its surfaces (state feedback from the QP robot)
+    com_target: np.ndarray  # [m]
+    base_target: np.ndarray  # world <- base target
+
+    @classmethod
+    def of(cls, balance: CompliantBalance) -> _PreviousController:
+        return cls(balance.model, balance.trade, balance.K, balance.reference, dict(balance.contact_tasks),
+                   balance.com_task.target.copy(), balance.base_task.target_rotation.copy())
+
+    def command(self, balance: CompliantBalance, ctl: Any) -> dict[str, np.ndarray]:
+        """u = −K y^Δ of this controller now, per surface (6,): CoM-frame linear, angular [m/s², rad/s²]."""
+        ref_, real = self.reference, ctl.real
+        R, w = _base_state(real)
+        x = np.zeros(self.model.nx)
+        x[0:3] = real.com() - ref_["com"]
+        x[3:6] = _theta(R @ ref_["R"].T)
+        x[6:9] = real.com_velocity()
+        x[9:12] = w
+        measured = balance.config.contact_feedback == "measured" and ctl.control_mode == "position"
+        for i, s in enumerate(ref_["surfaces"]):
+            p, R_cb, pd, wcb = self.tasks[s].com_frame_state(ctl.real if measured else None)
+            p0, R0 = ref_["kin"][s]
+            o = 12 + 12 * i
+            x[o:o + 3] = p - p0
+            x[o + 3:o + 6] = _theta(R_cb @ R0.T)
+            x[o + 6:o + 9] = pd
+            x[o + 9:o + 12] = wcb
+        forces, moments = zip(*(balance.world_wrench(ctl, s) for s in ref_["surfaces"]))
+        z = z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
+        u = -self.K @ self.trade.y(x, z)
+        if balance.config.max_acceleration is not None:
+            u = np.clip(u, -balance.config.max_acceleration, balance.config.max_acceleration)
+        return {s: u[6 * i:6 * i + 6] for i, s in enumerate(ref_["surfaces"])}
+
+
+@dataclass
+class _Blend:
+    """A running switch blend: the previous controller and the new PD targets it moves to."""
+
+    previous: _PreviousController
+    start: float  # [s]
+    com_target: np.ndarray  # [m]
+    base_target: np.ndarray
 
 
 def _base_state(model: Any) -> tuple[np.ndarray, np.ndarray]:
