@@ -1,0 +1,141 @@
+# Right hand on a padded table: the thesis' multi-contact scenario (§5.4.1 scenario 3, table 5.3)
+# on JVRC-1. HalfSitting; the CoM moves 5 cm forward while the right hand reaches over the table
+# (MetaTasks); AddContact lowers the palm until the table pushes back; CompliantBalance then runs
+# on 3 compliant contacts (feet on pads, hand on the padded table) and the torso is pushed
+# backwards.
+#   fsm-balance run configs/hand_on_table.yaml
+#   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=Rigid      # rigid-contact stabilizer (feet only)
+#   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=NoBalance  # no balance controller
+#   fsm-balance run configs/hand_on_table.yaml --set StepByStep=true               # wait for "Next state" (panel)
+#   fsm-balance run configs/hand_on_table.yaml --set robot=talos                   # the robots.talos section below
+robot: jvrc1
+timestep: 0.005                 # [s] control period
+simulation:
+  timestep: 0.001               # [s]
+  control_mode: position
+  # [s] robot-environment contact softness. MuJoCo's default (2 timesteps) is so stiff that a
+  # palm resting on a pad touches it on one vertex and chatters off it every few ms when dragged;
+  # 10 ms lets the palm sit flat (four contact points, ~0.3 mm penetration at 100 N).
+  contact_timeconst: 0.01
+environment:
+  floor:                        # table 5.3, "Real": one pad under each foot
+    type: pads
+    linear_stiffness: 2.0e4     # [N/m]
+    linear_damping: 500.0       # [N.s/m]
+    angular_stiffness: 1500.0   # [N.m/rad]
+    angular_damping: 7.0        # [N.m.s/rad]
+  objects:
+    Table:                      # small table in front-right; its pad (table 5.3 again) covers the top
+      size: [0.20, 0.30, 0.85]  # [m] top at 0.85 m: the palm lands with the elbow at ~-0.6 rad and
+      position: [0.33, -0.15, 0.425]  # every arm joint >= 18 % of its range from its limits
+      pad: {linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0, thickness: 0.02}
+      surfaces: {TableTop: top}   # the pad's rest top face; the palm lands on its centre
+contacts:
+  - {robot_surface: LeftFoot, env_surface: floor}
+  - {robot_surface: RightFoot, env_surface: floor}
+perturbations:                  # backwards at the torso, ~1 s after the balance captured its reference
+  - {at: 17.0, body: WAIST_R_S, force: [-90.0, 0.0, 0.0], duration: 0.1}
+states:
+  Stand:
+    base: HalfSitting
+    completion: {timeout: 1.0}
+  # CoM 5 cm forward first, slowly: the open-loop robot on its pads rocks at ~1.2 Hz with little
+  # damping, and a step in CoM acceleration excites it. Torso and pelvis stay upright (the QP
+  # would otherwise reach with the waist, the cheapest joints for the posture task).
+  Shift:
+    base: MetaTasks
+    tasks:
+      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 2.0, completion: {eval: 0.003}}
+      torso: {type: orientation, body: WAIST_R_S, weight: 1000.0, stiffness: 20.0}
+      pelvis: {type: orientation, body: PELVIS_S, weight: 1000.0, stiffness: 20.0}
+  Hold:                         # the shifted CoM and the upright torso, held while the hand moves
+    base: MetaTasks
+    tasks:
+      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 20.0}
+      torso: {type: orientation, body: WAIST_R_S, weight: 1000.0, stiffness: 20.0}
+      pelvis: {type: orientation, body: PELVIS_S, weight: 1000.0, stiffness: 20.0}
+  Lift:                         # hand up in front of the table's edge (a straight path would hit it)
+    base: Hold
+    tasks:
+      hand: {type: position, surface: RightHand, position: [0.13, -0.22, 0.97], weight: 5000.0, stiffness: 4.0, completion: {eval: 0.02}}
+  Reach:                        # palm flat, 9 cm above the table centre (the real palm is ~3 cm lower:
+    base: Hold                  # pad preload under the feet and the forward lean)
+    tasks:
+      hand:
+        type: surface_transform
+        surface: RightHand
+        env_surface: TableTop
+        offset_translation: [0.0, 0.0, 0.09]  # [m] TableTop frame
+        offset_rotation: [0.0, 0.0, 0.8]      # [rad] fingers turned inwards: wrist yaw far from its limit
+        weight: 5000.0
+        stiffness: 3.0
+        completion: {eval: 0.01}
+  Approach:
+    base: AddContact
+    surface: RightHand
+    env_surface: TableTop
+    velocity: 0.025             # [m/s]
+    force: 120.0                # [N] stop; the hand then settles at ~100 N (16 % of the weight)
+    distance: 0.15              # [m]
+    timeout: 10.0
+  Touch:
+    base: Parallel
+    states: [Hold, Approach]
+  Compliant:
+    base: CompliantBalance
+    model: {Kfp: 1.5e4, Kfd: 400.0, Ktp: 1000.0, Ktd: 5.0}   # table 5.3, "Controller" (all three contacts)
+    W: {force: 0.95, moment: 0.95}                            # §5.4.1
+    # Q: the structure of §5.4.1 (the hand weighted above the feet) on the JVRC-1 tuning of
+    # scenario 2 (configs/compliant_standing.yaml). The thesis' absolute values (1e10-1e13 with
+    # P = I) are HRP-4/mc_rtc gains: here the continuous design puts closed-loop poles at several
+    # hundred rad/s, beyond a 200 Hz loop, and the robot falls at the capture; the discrete design
+    # (the thesis' eq. 5.13) is stable with them but no better than this. Hand position and
+    # velocity x10, orientation x10 over the feet: without it the hand's force is lost after the push.
+    Q:
+      com: {position: 1.0e6, orientation: 3.0e4, velocity: 300.0, angular_velocity: 3000.0}
+      contact: {position: 3.0e6, orientation: 1.0e5, velocity: 1.0e5, angular_velocity: 1.0e4}
+      per_contact:
+        RightHand: {position: 3.0e7, orientation: 1.0e6, velocity: 1.0e6, angular_velocity: 1.0e5}
+    P: 1.0
+    lqr: discrete               # eq. 5.10-5.13: the gain knows the 5 ms period
+    # eq. 5.7-5.8 PD tasks: the thesis gives them a low weight; here the posture task makes moving
+    # the floating base free in the QP, so with weight 10 the control robot slowly floats away from
+    # the real one under the contact tasks (its u winds up; the robot fell after ~100 s). 1e4 (the
+    # contact tasks' weight) anchors it: u stays ~0 at rest, no drift over 100 s.
+    com_task: {weight: 1.0e4}
+    base_task: {weight: 1.0e4}
+    duration: 6.0               # [s] then the FSM is complete (the balance keeps running; headless runs stop 3 s later)
+  Rigid:                        # rigid-contact baseline (feet only: the hand stays in the QP as a rigid contact)
+    base: RigidStabilizer
+  NoBalance:                    # no balance controller: the reach pose held by the QP (rigid contacts)
+    base: Hold
+  Balance:
+    base: Compliant
+transitions:                    # StepByStep type (the default): --set StepByStep=true waits for "Next state"
+  - [Stand, OK, Shift]
+  - [Shift, OK, Lift]
+  - [Lift, OK, Reach]
+  - [Reach, OK, Touch]
+  - [Touch, OK, Balance]
+robots:
+  talos:                        # PAL Talos (example-robot-data): its body names, its reach, heavier push
+    environment:
+      objects:                  # top 0.85 m: palm at (0.40, -0.30) with the fingers 0.5 rad outwards,
+        Table: {position: [0.40, -0.30, 0.425]}   # every arm joint >= 28 % of its range from its limits
+    perturbations:
+      - {at: 19.0, body: torso_2_link, force: [-130.0, 0.0, 0.0], duration: 0.1}
+    states:
+      Shift:
+        tasks:
+          torso: {body: torso_2_link}
+          pelvis: {body: base_link}
+      Hold:
+        tasks:
+          torso: {body: torso_2_link}
+          pelvis: {body: base_link}
+      Lift:
+        tasks:
+          hand: {position: [0.22, -0.38, 0.97]}
+      Reach:
+        tasks:
+          hand: {offset_rotation: [0.0, 0.0, -0.5]}

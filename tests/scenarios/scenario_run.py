@@ -1,0 +1,60 @@
+"""Run a scenario headless and keep what the multi-contact tests check, tick by tick."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from fsm_balance.config.loader import load_scenario
+from fsm_balance.control.runner import summary_of
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+@dataclass
+class Run:
+    """A finished run: the controller, its summary JSON and per-tick records."""
+
+    ctl: Any
+    summary: dict[str, Any]
+    time: np.ndarray  # (n,) [s] after each tick
+    com_error: np.ndarray  # (n,) [m] horizontal CoM error to ctl.com_reference (nan without one)
+    contacts: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)  # surface -> stat -> (n,), nan when not in contact
+    force_ref: dict[str, np.ndarray] = field(default_factory=dict)  # surface -> (n,) [N] balance reference normal force
+
+    def events(self, kind: str) -> list[dict[str, Any]]:
+        return [e for e in self.ctl.events if e["kind"] == kind]
+
+    def window(self, t0: float, t1: float = float("inf")) -> np.ndarray:
+        return (self.time >= t0) & (self.time < t1)
+
+
+def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) -> Run:
+    """Tick ``config`` for ``duration`` simulated seconds (or until a fall)."""
+    from fsm_balance.control.controller import Controller
+
+    ctl = Controller(load_scenario(Path(config), list(overrides)))
+    times: list[float] = []
+    com_err: list[float] = []
+    rows: list[dict[str, Any]] = []
+    while ctl.time < duration - 1e-9 and not ctl.sim_fell:
+        ctl.tick()
+        times.append(ctl.time)
+        e = ctl.signals.get("com_error")
+        com_err.append(float("nan") if e is None else float(e))
+        row: dict[str, Any] = {}
+        for k, v in ctl.signals.items():
+            if k.startswith("contact/"):
+                row[k[8:]] = v
+            elif k.startswith("balance/") and k.endswith("/force_ref"):
+                row["ref/" + k.split("/")[1]] = float(np.asarray(v)[2])
+        rows.append(row)
+    surfaces = sorted({k for r in rows for k in r if not k.startswith("ref/")})
+    contacts = {s: {stat: np.array([r[s][stat] if s in r else np.nan for r in rows])
+                    for stat in ("normal_force", "cop_margin", "friction_ratio")} for s in surfaces}
+    refs = sorted({k[4:] for r in rows for k in r if k.startswith("ref/")})
+    force_ref = {s: np.array([r.get("ref/" + s, np.nan) for r in rows]) for s in refs}
+    return Run(ctl, summary_of(ctl, 0.0), np.array(times), np.array(com_err), contacts, force_ref)
