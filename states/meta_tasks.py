@@ -3,13 +3,16 @@
 mc_rtc semantics: tasks without ``completion`` do not block; with none at all the state
 completes at once. ``outputCriteriaTasks`` builds the output from those tasks' criteria
 (``Reach=eval, Hold=timeout``); otherwise the output is OK. ``RemovePostureTask`` takes the
-controller's posture task out while the state runs.
+controller's posture task out while the state runs. A CoM task's target becomes the run's
+CoM reference (``ctl.com_reference``, the summary's CoM error) while the state runs.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
+
+import numpy as np
 
 from fsm_balance.config.strict import key
 from fsm_balance.errors import ConfigError
@@ -49,6 +52,9 @@ class MetaTasks(State):
                 self.criteria[tname] = CompletionCriteria(spec.completion, ctl.dt)
         if self.config.remove_posture_task:
             ctl.solver.remove_task(ctl.posture_task)
+        for task in self.tasks.values():  # a CoM task's target is the run's CoM reference meanwhile
+            if getattr(type(task), "placo_kind", None) == "com":
+                ctl.com_reference = np.array(task.target, dtype=float)
 
     def run(self, ctl: Any) -> bool:
         finished = True
