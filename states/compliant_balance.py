@@ -248,7 +248,7 @@ class CompliantBalance(State):
         self.elapsed = 0.0  # [s]
         self.still_time = 0.0  # [s]
         self.captured = False
-        self.reference: dict[str, Any] = {}
+        self.law: _Law | None = None  # the feedback law around the current reference
         self.gain_ms = 0.0
         self.gain_method = ""
         self.gain_count = 0
@@ -263,6 +263,23 @@ class CompliantBalance(State):
         self._blend: _Blend | None = None  # the running old -> new command blend
         ctl.com_reference = ctl.real.com().copy()
         ctl.balance = self
+
+    @property
+    def model(self) -> Any:
+        """The reduced model around the current reference (None before the capture)."""
+        return self.law.model if self.law is not None else None
+
+    @property
+    def trade(self) -> Any:
+        return self.law.trade if self.law is not None else None
+
+    @property
+    def K(self) -> np.ndarray | None:
+        return self.law.K if self.law is not None else None
+
+    @property
+    def reference(self) -> dict[str, Any]:
+        return self.law.reference if self.law is not None else {}
 
     # -- the contact set ---------------------------------------------------------------------
     def wanted_contacts(self, ctl: Any) -> tuple[str, ...]:
@@ -292,7 +309,8 @@ class CompliantBalance(State):
             out.update({k: getattr(over, k) for k in out if getattr(over, k) is not None})
         return {k: np.asarray(v, dtype=float) for k, v in out.items()}
 
-    def _w(self, surface: str) -> tuple[np.ndarray, np.ndarray]:
+    def effective_w(self, surface: str) -> tuple[np.ndarray, np.ndarray]:
+        """(w_force, w_moment) of ``surface``: the panel's override, else the config's (base axes)."""
         if surface in self.W_override:
             return self.W_override[surface]
         w = self.config.W
@@ -337,7 +355,7 @@ class CompliantBalance(State):
         contacts = []
         kin = {}
         for s in surfaces:
-            p, R_cb, _pd, _w = self._contact_state(ctl, s)
+            p, R_cb, _pd, _w = _contact_state(self, ctl, self.contact_tasks[s])
             f, t = self.world_wrench(ctl, s)
             k = self._stiffness(s)
             contacts.append(ContactModel(position=p, orientation=R_cb, Kfp=k["Kfp"], Kfd=k["Kfd"], Ktp=k["Ktp"], Ktd=k["Ktd"], force=f, moment=t, name=s))
@@ -345,8 +363,8 @@ class CompliantBalance(State):
         inertia = _body_inertia(real, R)
         model = ReducedModel(mass=real.mass, inertia=inertia, contacts=contacts, base_orientation=R, com=com)
         A, B = model.linearize()
-        wf = [self._w(s)[0] for s in surfaces]
-        wt = [self._w(s)[1] for s in surfaces]
+        wf = [self.effective_w(s)[0] for s in surfaces]
+        wt = [self.effective_w(s)[1] for s in surfaces]
         trade = TradeOff(model, w_force=wf, w_moment=wt)
         qc = self.config.Q.com
         sc = self.Q_scale["com"]
@@ -354,8 +372,8 @@ class CompliantBalance(State):
                           [self._q_contact(s) for s in surfaces])
         P = input_weights(np.asarray(self.config.P, float), len(surfaces))
         sol = lqr_solve(trade.A_y, trade.B_y, trade.Q_y(Q), P, form=self.config.lqr, dt=ctl.dt)
-        self.model, self.trade, self.K = model, trade, sol.K
-        self.reference = {"com": com, "R": R, "kin": kin, "time": ctl.time, "surfaces": surfaces}
+        self.law = _Law(model, trade, sol.K, {"com": com, "R": R, "kin": kin, "time": ctl.time, "surfaces": surfaces},
+                        dict(self.contact_tasks))
         self.com_task.set_target(ctl.robot.com())
         self.base_task.reset()
         self._start_blend(ctl)
@@ -372,36 +390,12 @@ class CompliantBalance(State):
         ctl.summary_sections["balance"] = {"gain_ms": self.gain_ms, "gain_method": sol.method, "captures": self.gain_count,
                                            "contacts": list(surfaces), "nx": model.nx}
 
-    def _contact_state(self, ctl: Any, surface: str) -> tuple[np.ndarray, ...]:
-        """(p, R_cb, ṗ, ω_cb) of a contact relative to the CoM, base axes (eq. 5.1–5.4)."""
-        if self.config.contact_feedback == "measured" and ctl.control_mode == "position":
-            return self.contact_tasks[surface].com_frame_state(ctl.real)
-        return self.contact_tasks[surface].com_frame_state()
-
     def x_delta(self, ctl: Any) -> np.ndarray:
         """x^Δ of SPEC §3: CoM/base from the observed robot, contacts from the kinematic robot."""
-        ref_ = self.reference
-        real = ctl.real
-        R, w = _base_state(real)
-        x = np.zeros(self.model.nx)
-        x[0:3] = real.com() - ref_["com"]
-        x[3:6] = _theta(R @ ref_["R"].T)
-        x[6:9] = real.com_velocity()
-        x[9:12] = w
-        for i, s in enumerate(ref_["surfaces"]):
-            p, R_cb, pd, wcb = self._contact_state(ctl, s)
-            p0, R0 = ref_["kin"][s]
-            o = 12 + 12 * i
-            x[o:o + 3] = p - p0
-            x[o + 3:o + 6] = _theta(R_cb @ R0.T)
-            x[o + 6:o + 9] = pd
-            x[o + 9:o + 12] = wcb
-        return x
+        return self.law.x_delta(self, ctl)
 
     def z_delta(self, ctl: Any) -> np.ndarray:
-        R, _ = _base_state(ctl.real)
-        forces, moments = zip(*(self.world_wrench(ctl, s) for s in self.reference["surfaces"]))
-        return z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
+        return self.law.z_delta(self, ctl)
 
     # -- contact-set switches: old and new commands blended --------------------------------------
     def _start_blend(self, ctl: Any) -> None:
@@ -503,12 +497,7 @@ class CompliantBalance(State):
         return False
 
     def _control(self, ctl: Any) -> None:
-        x = self.x_delta(ctl)
-        z = self.z_delta(ctl)
-        y = self.trade.y(x, z)
-        u = -self.K @ y
-        if self.config.max_acceleration is not None:
-            u = np.clip(u, -self.config.max_acceleration, self.config.max_acceleration)
+        x, z, y, u = self.law.evaluate(self, ctl)
         com_acc = self.com_task.desired_acceleration()
         base_wdot = self.base_task.desired_acceleration()
         for i, s in enumerate(self.reference["surfaces"]):
@@ -543,24 +532,16 @@ class CompliantBalance(State):
 
 
 @dataclass
-class _PreviousController:
-    """The balance controller as it was before a re-capture: enough to keep computing its u."""
+class _Law:
+    """u = −K_y y^Δ around one reference: the reduced model, its trade-off and gain."""
 
-    model: Any
-    trade: Any
+    model: Any  # ReducedModel
+    trade: Any  # TradeOff
     K: np.ndarray
-    reference: dict[str, Any]
-    tasks: dict[str, Any]  # the contact tasks of its surfaces (state feedback from the QP robot)
-    com_target: np.ndarray  # [m]
-    base_target: np.ndarray  # world <- base target
+    reference: dict[str, Any]  # com, R (world <- base), kin {surface: (p, R_cb)}, time, surfaces
+    tasks: dict[str, Any]  # the contact tasks of its surfaces (kinematics of the QP robot)
 
-    @classmethod
-    def of(cls, balance: CompliantBalance) -> _PreviousController:
-        return cls(balance.model, balance.trade, balance.K, balance.reference, dict(balance.contact_tasks),
-                   balance.com_task.target.copy(), balance.base_task.target_rotation.copy())
-
-    def command(self, balance: CompliantBalance, ctl: Any) -> dict[str, np.ndarray]:
-        """u = −K y^Δ of this controller now, per surface (6,): CoM-frame linear, angular [m/s², rad/s²]."""
+    def x_delta(self, balance: CompliantBalance, ctl: Any) -> np.ndarray:
         ref_, real = self.reference, ctl.real
         R, w = _base_state(real)
         x = np.zeros(self.model.nx)
@@ -568,21 +549,55 @@ class _PreviousController:
         x[3:6] = _theta(R @ ref_["R"].T)
         x[6:9] = real.com_velocity()
         x[9:12] = w
-        measured = balance.config.contact_feedback == "measured" and ctl.control_mode == "position"
         for i, s in enumerate(ref_["surfaces"]):
-            p, R_cb, pd, wcb = self.tasks[s].com_frame_state(ctl.real if measured else None)
+            p, R_cb, pd, wcb = _contact_state(balance, ctl, self.tasks[s])
             p0, R0 = ref_["kin"][s]
             o = 12 + 12 * i
             x[o:o + 3] = p - p0
             x[o + 3:o + 6] = _theta(R_cb @ R0.T)
             x[o + 6:o + 9] = pd
             x[o + 9:o + 12] = wcb
-        forces, moments = zip(*(balance.world_wrench(ctl, s) for s in ref_["surfaces"]))
-        z = z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
-        u = -self.K @ self.trade.y(x, z)
+        return x
+
+    def z_delta(self, balance: CompliantBalance, ctl: Any) -> np.ndarray:
+        R, _ = _base_state(ctl.real)
+        forces, moments = zip(*(balance.world_wrench(ctl, s) for s in self.reference["surfaces"]))
+        return z_delta_from_wrenches_on_robot(self.model, R, np.array(forces), np.array(moments))
+
+    def evaluate(self, balance: CompliantBalance, ctl: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """(x^Δ, z^Δ, y^Δ, u) now; u clipped to ``max_acceleration`` when set."""
+        x, z = self.x_delta(balance, ctl), self.z_delta(balance, ctl)
+        y = self.trade.y(x, z)
+        u = -self.K @ y
         if balance.config.max_acceleration is not None:
             u = np.clip(u, -balance.config.max_acceleration, balance.config.max_acceleration)
-        return {s: u[6 * i:6 * i + 6] for i, s in enumerate(ref_["surfaces"])}
+        return x, z, y, u
+
+
+def _contact_state(balance: CompliantBalance, ctl: Any, task: Any) -> tuple[np.ndarray, ...]:
+    """(p, R_cb, ṗ, ω_cb) of a contact relative to the CoM, base axes (eq. 5.1–5.4): on the QP
+    robot (thesis fig. 3.7), or on the observed one with ``contact_feedback: measured``."""
+    if balance.config.contact_feedback == "measured" and ctl.control_mode == "position":
+        return task.com_frame_state(ctl.real)
+    return task.com_frame_state()
+
+
+@dataclass
+class _PreviousController:
+    """The balance controller as it was before a re-capture: enough to keep computing its u."""
+
+    law: _Law
+    com_target: np.ndarray  # [m]
+    base_target: np.ndarray  # world <- base target
+
+    @classmethod
+    def of(cls, balance: CompliantBalance) -> _PreviousController:
+        return cls(balance.law, balance.com_task.target.copy(), balance.base_task.target_rotation.copy())
+
+    def command(self, balance: CompliantBalance, ctl: Any) -> dict[str, np.ndarray]:
+        """u = −K y^Δ of this controller now, per surface (6,): CoM-frame linear, angular [m/s², rad/s²]."""
+        u = self.law.evaluate(balance, ctl)[3]
+        return {s: u[6 * i:6 * i + 6] for i, s in enumerate(self.law.reference["surfaces"])}
 
 
 @dataclass

@@ -134,7 +134,7 @@ def _task_view(task: Any) -> TaskView:
 
 def _balance_view(balance: Any) -> BalanceView:
     surfaces = tuple(getattr(balance, "active", ()) or ())
-    w = {s: tuple(np.array(x, dtype=float) for x in balance._w(s)) for s in surfaces}
+    w = {s: tuple(np.array(x, dtype=float) for x in balance.effective_w(s)) for s in surfaces}
     return BalanceView(id(balance), balance.name, bool(balance.enabled), bool(getattr(balance, "captured", False)),
                        surfaces, w, dict(balance.Q_scale), float(getattr(balance, "gain_ms", 0.0)),
                        str(getattr(balance, "gain_method", "")), int(getattr(balance, "gain_count", 0)))
