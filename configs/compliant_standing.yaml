@@ -1,7 +1,9 @@
 # JVRC-1 on compliant pads (thesis §5.4.1 scenario 2, table 5.2): HalfSitting, then the
 # compliant balance controller, then three pushes at the torso (+x, -x, +y), 3 s apart.
 #   fsm-balance run configs/compliant_standing.yaml
-#   fsm-balance run configs/compliant_standing.yaml --set states.Balance.base=Rigid   # rigid-contact baseline
+#   fsm-balance run configs/compliant_standing.yaml --set states.Balance.base=RigidStabilizer   # rigid-contact baseline
+#   fsm-balance run configs/compliant_standing.yaml --set states.Balance.base=Stand   # HalfSitting alone (falls at the +x push)
+#   fsm-balance run configs/compliant_standing.yaml --set robot=talos                # Talos (section at the end)
 robot: jvrc1
 timestep: 0.005                 # [s] control period
 simulation:
@@ -17,7 +19,10 @@ environment:
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}
-perturbations:                  # 0.1 s pushes at the torso, each more than HalfSitting alone survives on these pads
+perturbations:                  # 0.1 s pushes at the torso (WAIST_R_S centre of mass, 1.25 m above the soles)
+  # Single-push limits on these pads, bisected to +-5 N (benchmarks/README.md). HalfSitting alone
+  # survives +x 172 N, -x 177 N, +y 163 N, so of these three pushes only +x exceeds it (it falls
+  # there). This controller survives +x 200 N, -x 200 N, +y 243 N.
   - {at: 3.0, body: WAIST_R_S, force: [180.0, 0.0, 0.0], duration: 0.1}
   - {at: 6.0, body: WAIST_R_S, force: [-125.0, 0.0, 0.0], duration: 0.1}
   - {at: 9.0, body: WAIST_R_S, force: [0.0, 160.0, 0.0], duration: 0.1}
@@ -26,14 +31,55 @@ states:
     base: HalfSitting
   Compliant:
     base: CompliantBalance
-    model: {Kfp: 2.5e4, Kfd: 300.0, Ktp: 500.0, Ktd: 1.0}   # the controller's belief (table 5.2, "Controller")
-    W: {force: 0.8, moment: 0.8}
+    model: {Kfp: 2.5e4, Kfd: 300.0, Ktp: 500.0, Ktd: 1.0}   # the controller's belief (table 5.2, "Controller"), unchanged
+    # Tuning (benchmarks/tune_compliant.py; method and numbers in benchmarks/README.md): appendix C's
+    # recipe, then coordinate descent on the three pushes (peaks, 3 mm settle time, lifted soles,
+    # friction) scored in position and torque mode, then a robustness screen (each gain x2 and /2,
+    # W +-0.1, belief x1.5 and /1.5, pushes x0.9 and x1.1: no fall in position mode, and no fall in
+    # torque mode at x0.9 / x1 / x1.1). What changed from table 5.2, and why:
+    # - contact_feedback: measured (position mode only). x^Δ takes the contact kinematics from the
+    #   observed robot. In every comparison this took 5-10 mm off the +x peak. The likely reason:
+    #   with the QP robot's kinematics (control), a pushed CoM looks to the model as if the feet were
+    #   dragged along (p_c = com + R p_i, so springs stretch and restore), and it reacts too little.
+    # - W 0.8/0.8 -> 0.35/0.5: less force feedback. An ankle strategy has to pull the foot moments far
+    #   from their reference (CoP to the sole edge), and a large w_t holds them back.
+    # - Q_c (3e6, 1e5, 1e5, 1e4) -> (2.7e7, 3.3e4, 1.1e4, 1.5e4): tighter foot positions, feet
+    #   freer to rotate against the base (the ankle strategy), much less foot-velocity damping
+    #   (q_cdot >= 3e5 fell in every descent), a little more on the foot angular rate.
+    # - P 1 -> 0.7, the middle of a stable range: P 0.35 and P 1.4 both stand.
+    # - Q_com kept at table 5.2: the higher q_com / q_w the descent liked in position mode make
+    #   torque mode jitter and fall at 0.9x the pushes.
+    # Result (position, 12 s): peaks 74 / 33 / 60 mm (table 5.2: 80 / 39 / 56), each settled to 3 mm
+    # within 1.4 s, no lifted sole (table 5.2: the right sole lifts in the side push). The CoP still
+    # reaches the sole edge in every push. With the CoP held at the toe from t = 0, a rigid body
+    # still moves >= 40 mm under the +x 180 N push (see the README), so an ankle strategy cannot
+    # meet the 2 cm target.
+    W: {force: 0.35, moment: 0.5}
     Q:
       com: {position: 1.0e6, orientation: 3.0e4, velocity: 300.0, angular_velocity: 3000.0}
-      contact: {position: 3.0e6, orientation: 1.0e5, velocity: 1.0e5, angular_velocity: 1.0e4}
-    P: 1.0
-    lqr: continuous
+      contact: {position: 2.7e7, orientation: 3.3e4, velocity: 1.1e4, angular_velocity: 1.5e4}
+    P: 0.7
+    lqr: continuous               # discrete (eq. 5.9-5.13) measured ~2 mm worse
+    contact_feedback: measured
   Balance:
     base: Compliant
 transitions:
   - [Stand, OK, Balance, Auto]
+robots:
+  talos:                          # fsm-balance run configs/compliant_standing.yaml --set robot=talos
+    # Talos (90.3 kg, soles 0.204 x 0.124, servos kp 1e4) on the same pads, with the JVRC-1 tuning
+    # above (P 0.35 / 1.4 change the peaks by <= 3 mm). Single 0.1 s pushes at torso_2_link that
+    # HalfSitting alone survives: +x 221 N, -x 186 N, +y 172 N. The controller survives +x 236 N,
+    # -x 226 N, +y 260 N. The ideal ankle strategy stops ~273 N in +x (rigid body, CoP at the toe).
+    # HalfSitting alone falls in this sequence (at the +y push; at 0.9x the pushes it falls at
+    # -x). The controller stands in both control modes at 0.9x and 1x; at 1.1x it falls.
+    perturbations:
+      - {at: 3.0, body: torso_2_link, force: [215.0, 0.0, 0.0], duration: 0.1}
+      - {at: 6.0, body: torso_2_link, force: [-205.0, 0.0, 0.0], duration: 0.1}
+      - {at: 9.0, body: torso_2_link, force: [0.0, 215.0, 0.0], duration: 0.1}
+    states:
+      Compliant:
+        # Talos rocks on the pads at ~0.7 Hz, +-4 mm, before the balance starts, so its CoM speed
+        # never stays under 0.01 m/s for 0.5 s. The default capture then waits for the 5 s timeout,
+        # after the first push. Capture at once instead.
+        reference: {settle_time: 0.0}
