@@ -65,6 +65,14 @@ states:
     base: Compliant
 transitions:
   - [Stand, OK, Balance, Auto]
+control_modes:                  # merged when simulation.control_mode matches (after robots:, before --set)
+  torque:                       # torque mode: feedback from the measured state only (thesis fig. 3.6)
+    states:
+      Compliant:                # the tuning study's torque-mode optimum (benchmarks/README.md): table
+        Q:                      # 5.2's Q_c, a stiffer CoM block; in position mode it lifts a sole
+          com: {position: 1.7e6, orientation: 1.0e4, velocity: 300.0, angular_velocity: 2.7e4}
+          contact: {position: 3.0e6, orientation: 1.0e5, velocity: 1.0e5, angular_velocity: 1.0e4}
+
 robots:
   talos:                          # fsm-balance run configs/compliant_standing.yaml --set robot=talos
     # Talos (90.3 kg, soles 0.204 x 0.124, servos kp 1e4) on the same pads, with the JVRC-1 tuning

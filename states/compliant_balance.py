@@ -121,6 +121,7 @@ class ReferenceConfig:
 
     settle_time: float = field(default=0.5, metadata=check(non_negative))  # [s] still for this long
     velocity_threshold: float = field(default=0.01, metadata=check(positive))  # [m/s] CoM speed "still"
+    weight_tolerance: float = field(default=0.05, metadata=check(positive))  # still also means |Σf_z − m g| < this · m g
     timeout: float = field(default=5.0, metadata=check(positive))  # [s] capture anyway after this
 
 
@@ -459,6 +460,21 @@ class CompliantBalance(State):
             self._release(ctl, wanted)
         return True
 
+    def _still(self, ctl: Any) -> bool:
+        """At rest for a reference: slow CoM and contact forces carrying the weight (a captured
+        wrench that does not balance gravity would be a biased reference)."""
+        cfg = self.config.reference
+        if float(np.linalg.norm(ctl.real.com_velocity())) >= cfg.velocity_threshold:
+            return False
+        fz = 0.0
+        for s in self.active:
+            w = ctl.measured_wrench(s)
+            if w is None:
+                return False
+            fz += float((ctl.real.frame_pose(s)[0] @ np.asarray(w[0], float))[2])
+        weight = ctl.real.mass * 9.81  # [N]
+        return abs(fz - weight) < cfg.weight_tolerance * weight
+
     def _feed_measured_wrenches(self, ctl: Any) -> None:
         """Torque mode: the floating-base equation uses the F/T wrenches of the balanced contacts
         (eq. 3.16 with the measured F_B), not free wrench variables a rigid-contact QP would pick."""
@@ -476,8 +492,7 @@ class CompliantBalance(State):
         if changed and self.captured:
             self.capture(ctl)
         if not self.captured:
-            speed = float(np.linalg.norm(ctl.real.com_velocity()))
-            self.still_time = self.still_time + ctl.dt if speed < cfg.reference.velocity_threshold else 0.0
+            self.still_time = self.still_time + ctl.dt if self._still(ctl) else 0.0
             for task in self.contact_tasks.values():
                 task.set_world_acceleration(np.zeros(3), np.zeros(3))
             # torque mode: nothing else holds a robot on compliant contacts (a rigid-contact QP

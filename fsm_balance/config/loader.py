@@ -1,7 +1,8 @@
 """Load a scenario: YAML (+ ``--set`` overrides) → validated :class:`Scenario`, before any physics.
 
 Order: parse with line marks, apply ``--set dotted.path=value`` overrides, merge the
-``robots: {<robot>: {...}}`` section of the selected robot (then the overrides again), read the robot
+``robots: {<robot>: {...}}`` section of the selected robot and the ``control_modes: {<mode>: {...}}``
+section of the selected control mode (then the overrides again), read the robot
 module and the plugin folders (``StatesPaths``, ``TasksPaths``, relative to the YAML file),
 then build every section strictly against the names they may refer to (robot surfaces,
 bodies, joints, environment surfaces, states, task types). Any error names file:line.
@@ -60,34 +61,56 @@ def _paths(tree: MarkedMap, key_name: str, base: Path) -> list[Path]:
     return out
 
 
-def _merge_robot_section(tree: MarkedMap, robot_name: str, overrides: list[str]) -> MarkedMap:
-    """mc_rtc's robot-specific sections: ``robots: {talos: {...}}`` is deep-merged into the
-    scenario when ``robot`` is ``talos`` (tuning per robot in one file); ``--set`` still wins."""
-    sections = tree.get("robots")
+CONTROL_MODES = ("position", "torque")
+
+
+def _merge_section(tree: MarkedMap, key_name: str, selected: str, known: Iterable[str], kind: str, overrides: list[str]) -> MarkedMap:
+    """Deep-merge ``tree[key_name][selected]`` into the scenario (``--set`` still wins); every
+    section name must be a known ``kind`` and may not select sections itself."""
+    sections = tree.get(key_name)
     if sections is None:
         return tree
     if not isinstance(sections, MarkedMap):
-        raise TypeMismatchError("expected a mapping of robot name -> scenario keys", mark=tree.mark_of("robots"), path="robots")
-    key_name = Path(robot_name).name
-    known = set(available_robots())
+        raise TypeMismatchError(f"expected a mapping of {kind} -> scenario keys", mark=tree.mark_of(key_name), path=key_name)
+    options = sorted(set(known) | {selected})
     for name in sections:
-        if name not in known and name != key_name:
-            raise UnknownNameError("robot", str(name), sorted(known), mark=sections.mark_of(name), path=f"robots.{name}")
+        if name not in options:
+            raise UnknownNameError(kind, str(name), options, mark=sections.mark_of(name), path=f"{key_name}.{name}")
     merged = MarkedMap(mark=tree.mark)
     for k, v in tree.items():
-        if k != "robots":
+        if k != key_name:
             merged[k] = v
             merged.key_marks[k] = tree.mark_of(k)
-    if key_name in sections:
-        section = sections[key_name]
+    if selected in sections:
+        section = sections[selected]
         if not isinstance(section, MarkedMap):
-            raise TypeMismatchError("expected a mapping of scenario keys", mark=sections.mark_of(key_name), path=f"robots.{key_name}")
-        if "robot" in section or "robots" in section:
-            raise ConfigError("a robot section cannot set 'robot' or 'robots'", mark=sections.mark_of(key_name), path=f"robots.{key_name}")
+            raise TypeMismatchError("expected a mapping of scenario keys", mark=sections.mark_of(selected), path=f"{key_name}.{selected}")
+        for forbidden in SECTION_SELECTORS:
+            if forbidden in section:
+                raise ConfigError(f"a {key_name} section cannot set '{forbidden}'", mark=section.mark_of(forbidden), path=f"{key_name}.{selected}.{forbidden}")
         merged = deep_merge(merged, section)
         for assignment in overrides:  # command-line overrides apply last
             apply_override(merged, assignment)
     return merged
+
+
+SECTION_SELECTORS = ("robot", "robots", "control_modes")
+
+
+def _merge_sections(tree: MarkedMap, overrides: list[str]) -> MarkedMap:
+    """mc_rtc's robot-specific sections, and per-control-mode ones: ``robots: {talos: {...}}``
+    then ``control_modes: {torque: {...}}`` are deep-merged when they match the run."""
+    robot_name = tree.get("robot", "jvrc1")
+    if not isinstance(robot_name, str):
+        raise TypeMismatchError("expected a robot module name or folder", mark=tree.mark_of("robot"), path="robot")
+    tree = _merge_section(tree, "robots", Path(robot_name).name, available_robots(), "robot", overrides)
+    sim = tree.get("simulation")
+    mode = sim.get("control_mode", "position") if isinstance(sim, dict) else "position"
+    if isinstance(tree.get("control_modes"), MarkedMap) and "simulation" in tree["control_modes"].get(str(mode), {}):
+        section = tree["control_modes"][str(mode)]
+        if isinstance(section.get("simulation"), dict) and "control_mode" in section["simulation"]:
+            raise ConfigError("a control_modes section cannot set simulation.control_mode", mark=section.mark_of("simulation"), path=f"control_modes.{mode}.simulation")
+    return _merge_section(tree, "control_modes", str(mode), CONTROL_MODES, "control mode", overrides)
 
 
 def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
@@ -101,10 +124,8 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
         apply_override(tree, assignment)
     base = yaml_path.parent.resolve()
 
+    tree = _merge_sections(tree, overrides)
     robot_name = tree.get("robot", "jvrc1")
-    if not isinstance(robot_name, str):
-        raise TypeMismatchError("expected a robot module name or folder", mark=tree.mark_of("robot"), path="robot")
-    tree = _merge_robot_section(tree, robot_name, overrides)
     robot_ref = robot_name if "/" not in robot_name else str((base / robot_name).resolve())
     module = load_robot_module(robot_ref, mark=tree.mark_of("robot"))
 

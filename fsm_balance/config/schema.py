@@ -2,7 +2,7 @@
 
 Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``perturbations``,
 ``StatesPaths``, ``TasksPaths``, ``StepByStep``, ``init``, ``states``, ``configs``,
-``transitions``, ``contacts``, and ``robots`` (per-robot sections). ``states``/``configs``/``transitions`` are validated by
+``transitions``, ``contacts``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
 :mod:`fsm_balance.fsm.loader` (they need the state registry); the rest is built here.
 """
 
@@ -35,6 +35,7 @@ class ScenarioConfig:
     transitions: Any = None  # validated by fsm.loader
     contacts: tuple[ContactSpec, ...] = ()
     robots: Any = None  # per-robot sections, merged by the loader (``robots: {talos: {...}}``)
+    control_modes: Any = None  # per-control-mode sections (``control_modes: {torque: {...}}``)
 
     def __check__(self) -> list[tuple[str, str]]:
         ratio = self.timestep / self.simulation.timestep

@@ -82,7 +82,7 @@ class Controller(FsmHost):
         self.com_reference: np.ndarray | None = None
         self.balance: Any = None  # the running CompliantBalance state (the panel's balance folder)
         self.datastore: dict[str, Any] = {}
-        self.metrics = Metrics()
+        self.metrics = Metrics(loaded_force=0.1 * self.real.mass * 9.81)
         self.recorder = recorder
         self.commands: queue.Queue[Command] = queue.Queue()
         self.pushes: list[dict[str, Any]] = []

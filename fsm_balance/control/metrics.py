@@ -42,18 +42,25 @@ def friction_ratio(force: np.ndarray) -> float:
 class ContactStats:
     cop_margin_min: float = float("inf")  # [m]
     friction_ratio_max: float = 0.0
+    friction_ratio_max_loaded: float = 0.0  # only while the contact carries a real share of the weight
     normal_force_sum: float = 0.0  # [N.tick]
     samples: int = 0
     lifted_ticks: int = 0
+    edge_ticks: int = 0  # loaded ticks with the CoP within EDGE_BAND of the rectangle's edge (tipping)
 
     def as_dict(self) -> dict[str, Any]:
         return {
             "cop_margin_min": None if self.samples == 0 else self.cop_margin_min,
             "friction_ratio_max": None if self.samples == 0 else self.friction_ratio_max,
+            "friction_ratio_max_loaded": None if self.samples == 0 else self.friction_ratio_max_loaded,
             "normal_force_mean": None if self.samples == 0 else self.normal_force_sum / self.samples,
             "lifted_ticks": self.lifted_ticks,
+            "edge_ticks": self.edge_ticks,
             "samples": self.samples,
         }
+
+
+EDGE_BAND = 0.001  # [m] a CoP this close to an edge counts as on it (the sole is tipping)
 
 
 @dataclass
@@ -62,6 +69,7 @@ class Metrics:
 
     settle_time: float = 1.0  # [s] metrics start after this (initial touchdown transients)
     min_normal_force: float = 5.0  # [N] below this a contact counts as lifted
+    loaded_force: float = 60.0  # [N] "loaded" for the gated friction ratio (the controller sets 10 % of the weight)
     com_error_max: float = 0.0  # [m]
     com_error_final: float | None = None  # [m]
     com_errors: list[tuple[float, float]] = field(default_factory=list)  # (t, error)
@@ -98,8 +106,11 @@ class Metrics:
             s.samples += 1
             s.cop_margin_min = min(s.cop_margin_min, margin)
             s.friction_ratio_max = max(s.friction_ratio_max, ratio)
+            if float(force[2]) >= self.loaded_force:
+                s.friction_ratio_max_loaded = max(s.friction_ratio_max_loaded, ratio)
             s.normal_force_sum += float(force[2])
             s.lifted_ticks += int(lifted)
+            s.edge_ticks += int(not lifted and margin < EDGE_BAND)
         return {"cop_x": float(cop[0]), "cop_y": float(cop[1]), "cop_margin": margin, "friction_ratio": ratio, "normal_force": float(force[2])}
 
     def timing(self, sim_time: float) -> dict[str, Any]:

@@ -86,3 +86,17 @@ def test_robot_sections_merge_for_the_selected_robot(tmp_path: Path) -> None:
     cfg.write_text(GOOD + "robots:\n  taloss:\n    states: {Wait: {duration: 2.0}}\n")
     proc = run_cli("check", str(cfg))
     assert proc.returncode == 2 and "did you mean 'talos'" in proc.stderr and f"{cfg}:15" in proc.stderr
+
+
+def test_control_mode_sections_merge_for_the_selected_mode(tmp_path: Path) -> None:
+    from fsm_balance.config.loader import load_scenario
+
+    cfg = tmp_path / "modes.yaml"
+    cfg.write_text(GOOD + "control_modes:\n  torque:\n    states: {Wait: {duration: 4.0}}\nrobots:\n  talos:\n    states: {Wait: {duration: 2.0}}\n")
+    assert load_scenario(cfg).library.definition("Wait").config.duration == 1.0
+    assert load_scenario(cfg, ["simulation.control_mode=torque"]).library.definition("Wait").config.duration == 4.0
+    assert load_scenario(cfg, ["robot=talos", "simulation.control_mode=torque"]).library.definition("Wait").config.duration == 4.0
+    assert load_scenario(cfg, ["robot=talos"]).library.definition("Wait").config.duration == 2.0
+    cfg.write_text(GOOD + "control_modes:\n  torqe:\n    states: {Wait: {duration: 4.0}}\n")
+    proc = run_cli("check", str(cfg))
+    assert proc.returncode == 2 and "did you mean 'torque'" in proc.stderr
