@@ -55,3 +55,18 @@ def test_torque_mode_stands_and_survives(tmp_path: Path) -> None:
     s = run(tmp_path, "simulation.control_mode=torque")
     assert s["fell"] is False and s["pushes"] == 3 and s["qp_failures"] == 0
     assert s["control_mode"] == "torque"
+
+
+@pytest.mark.slow
+def test_talos_runs_compliant_standing_with_no_code_change(tmp_path: Path) -> None:
+    from fsm_balance.errors import RobotModuleError
+    from fsm_balance.robot.module import load_robot_module
+
+    try:
+        load_robot_module("talos").urdf_text  # noqa: B018  (finds the example-robot-data files)
+    except RobotModuleError as exc:
+        pytest.skip(f"Talos needs the optional extra: {exc}")
+    s = run(tmp_path, "robot=talos")
+    assert s["robot"] == "talos" and s["fell"] is False and s["pushes"] == 3
+    assert all(p["body"] == "torso_2_link" for p in s["push_log"])
+    assert s["qp_failures"] == 0
