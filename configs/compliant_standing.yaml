@@ -61,7 +61,9 @@ states:
     P: 0.7
     lqr: continuous               # discrete (eq. 5.9-5.13) measured ~2 mm worse
     contact_feedback: measured
-  Balance:
+  Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
+    base: RigidStabilizer
+  Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it
     base: Compliant
 transitions:
   - [Stand, OK, Balance, Auto]

@@ -44,6 +44,8 @@ states:
     P: 2.0e4
     lqr: continuous
     contact_feedback: measured
+  Rigid:                        # the rigid-contact baseline: --set states.Balance.base=Rigid
+    base: RigidStabilizer
   Balance:
     base: Compliant
 transitions:
