@@ -19,3 +19,9 @@ def half_sitting_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
 def balance_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
     """1.5 s of compliant_standing.yaml: the balance state captures its reference and publishes the LQR signals."""
     return logged_run(tmp_path_factory.mktemp("balance"), ROOT / "configs/compliant_standing.yaml", 1.5, ["perturbations=[]"])
+
+
+@pytest.fixture(scope="session")
+def hand_on_table_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
+    """The flagship scenario through its backward push (~19 s simulated)."""
+    return logged_run(tmp_path_factory.mktemp("hand_on_table"), ROOT / "configs/hand_on_table.yaml", 19.0, [])

@@ -62,3 +62,18 @@ def test_cli(tmp_path: Path, half_sitting_run: LoggedRun, capsys: pytest.Capture
     assert (tmp_path / "out" / "report.md").is_file() and (tmp_path / "out" / "cop.png").is_file()
     assert cli_main(["report", str(tmp_path / "missing.rrd")]) == 2
     assert "no run log" in capsys.readouterr().err
+
+
+@pytest.mark.slow
+def test_report_of_hand_on_table(tmp_path: Path, hand_on_table_run: LoggedRun) -> None:
+    """The issue's check: `report` on a hand_on_table run writes the figures, and what they plot is the .rrd."""
+    assert main([str(hand_on_table_run.rrd), "--out", str(tmp_path)]) == 0
+    report = make_report(hand_on_table_run.rrd, tmp_path / "again")
+    assert sorted(report.figures) == sorted(FIGURES)
+    for name in FIGURES:
+        assert (tmp_path / f"{name}.png").is_file()
+    _check_plotted(report, hand_on_table_run.rrd)
+    cop_entities = {p.entity for p in report.figures["cop"].series}
+    assert {"/contacts/RightHand/cop/x", "/contacts/RightHand/cop/y"} <= cop_entities  # the hand contact is plotted
+    md = report.markdown.read_text()
+    assert "| RightHand |" in md and "Balance" in md and "WAIST_R_S" in md
