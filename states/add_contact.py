@@ -58,6 +58,7 @@ import pinocchio as pin
 
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
 
 
@@ -75,13 +76,6 @@ def align_z(R: np.ndarray) -> np.ndarray:
     k = axis / s
     K = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
     return (np.eye(3) + s * K + (1.0 - c) * K @ K) @ R
-
-
-def ramped_travel(t: float, velocity: float, ramp: float) -> tuple[float, float]:
-    """(distance [m], speed [m/s]) after ``t`` [s] of a move reaching ``velocity`` linearly in ``ramp`` [s]."""
-    if ramp <= 0.0 or t >= ramp:
-        return velocity * (t - 0.5 * ramp if ramp > 0.0 else t), velocity
-    return 0.5 * velocity * t * t / ramp, velocity * t / ramp
 
 
 @dataclass(frozen=True, kw_only=True)

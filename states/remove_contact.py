@@ -41,18 +41,12 @@ import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import State, StateConfig
 
 
 def _positive_or_none(value: float | None) -> str | None:
     return None if value is None else positive(value)
-
-
-def ramped_travel(t: float, velocity: float, ramp: float) -> tuple[float, float]:
-    """(distance [m], speed [m/s]) after ``t`` [s] of a move reaching ``velocity`` linearly in ``ramp`` [s]."""
-    if ramp <= 0.0 or t >= ramp:
-        return velocity * (t - 0.5 * ramp if ramp > 0.0 else t), velocity
-    return 0.5 * velocity * t * t / ramp, velocity * t / ramp
 
 
 @dataclass(frozen=True, kw_only=True)
