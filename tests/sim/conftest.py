@@ -1,4 +1,4 @@
-"""Fixtures for the simulator tests: the JVRC-1 module, its pinocchio QP model and a levelled stance."""
+"""Fixtures for the simulator tests: a pinocchio QP model and a levelled stance (the module comes from tests/conftest.py)."""
 
 from __future__ import annotations
 
@@ -7,13 +7,8 @@ import pytest
 from simhelpers import PinRobot
 
 from fsm_balance.config.strict import defaults
-from fsm_balance.robot.module import RobotModule, load_robot_module
+from fsm_balance.robot.module import RobotModule
 from fsm_balance.sim.config import SimulationConfig
-
-
-@pytest.fixture(scope="session")
-def module() -> RobotModule:
-    return load_robot_module("jvrc1")
 
 
 @pytest.fixture(scope="session")

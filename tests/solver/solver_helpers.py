@@ -7,36 +7,11 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from fsm_balance.config.yaml_io import parse_yaml
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.qp import QPSolver, SolverConfig
-from fsm_balance.solver.task import Task, build_task
-
-FD_STEP = 1e-6  # [s] central-difference step along q(t) = q ⊕ t v
-
-
-def random_state(model: RobotModel, rng: np.random.Generator, speed: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
-    """A random base pose, joints inside their limits, and a random velocity."""
-    q = model.half_sitting_q()
-    q[:3] = rng.normal(0.0, 0.3, 3)
-    quat = rng.normal(size=4)
-    q[3:7] = quat / np.linalg.norm(quat)
-    lo, hi = model.lower_position_limit, model.upper_position_limit
-    q[7:] = lo + (hi - lo) * rng.uniform(0.2, 0.8, model.n_joints)
-    v = rng.normal(0.0, speed, model.nv)
-    return q, v
-
-
-def along(model: RobotModel, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
-    """q(t) = q ⊕ t v (constant v: the path's velocity is v, its acceleration 0)."""
-    return pin.integrate(model.model, q, v * t)
-
-
-def make_task(
-    types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str | None = None
-) -> Task:
-    return build_task(types[type_name], name or type_name, parse_yaml(yaml, f"<{type_name}>"), model)
+from fsm_balance.solver.task import Task
+from robot_helpers import FD_STEP, along, make_task, random_state  # noqa: F401  (re-exported to the solver tests)
 
 
 def standing_solver(

@@ -7,7 +7,7 @@ from types import SimpleNamespace
 import numpy as np
 import pinocchio as pin
 import pytest
-from task_helpers import along, random_state
+from robot_helpers import along, random_state
 
 from fsm_balance.config.strict import build
 from fsm_balance.config.yaml_io import parse_yaml

@@ -8,7 +8,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 import pytest
-from task_helpers import make_task
+from robot_helpers import make_task
 
 from fsm_balance.errors import ConfigError, PluginError, UnknownKeyError, UnknownNameError
 from fsm_balance.robot.model import RobotModel

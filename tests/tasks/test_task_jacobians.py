@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from task_helpers import along, make_task, random_state
+from robot_helpers import along, make_task, random_state
 
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Task

@@ -1,4 +1,4 @@
-"""Helpers of the task tests: random states and the path q(t) = q ⊕ t v."""
+"""Helpers shared by the task and solver tests: random states, the path q(t) = q ⊕ t v, tasks from YAML."""
 
 from __future__ import annotations
 
@@ -8,6 +8,8 @@ import pinocchio as pin
 from fsm_balance.config.yaml_io import parse_yaml
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Task, build_task
+
+FD_STEP = 1e-6  # [s] central-difference step along q(t) = q ⊕ t v
 
 
 def random_state(model: RobotModel, rng: np.random.Generator, speed: float = 0.5) -> tuple[np.ndarray, np.ndarray]:
@@ -22,8 +24,10 @@ def random_state(model: RobotModel, rng: np.random.Generator, speed: float = 0.5
 
 
 def along(model: RobotModel, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarray:
+    """q(t) = q ⊕ t v (constant v: the path's velocity is v, its acceleration 0)."""
     return pin.integrate(model.model, q, v * t)
 
 
-def make_task(types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str = "t") -> Task:
-    return build_task(types[type_name], name, parse_yaml(yaml, f"<{type_name}>"), model)
+def make_task(types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str | None = None) -> Task:
+    """A task of ``type_name`` built strictly from YAML text (named after its type by default)."""
+    return build_task(types[type_name], name or type_name, parse_yaml(yaml, f"<{type_name}>"), model)

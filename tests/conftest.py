@@ -1,4 +1,8 @@
-"""Fixtures of the task tests: the JVRC-1 module, a fresh QP model, the built-in task types."""
+"""Fixtures shared by the robot-level tests: the JVRC-1 module, a fresh QP model, the built-in task types.
+
+This file's folder is on ``sys.path`` (pytest's rootdir conftest), so ``robot_helpers`` is importable
+from any test folder.
+"""
 
 from __future__ import annotations
 
