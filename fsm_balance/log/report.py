@@ -339,7 +339,7 @@ def _markdown(log: RunLog, figures: dict[str, Figure], notes: list[str], settle:
     else:
         rows.append(("summary", "missing: the run did not close its log"))
     lines += [f"| {k} | {v} |" for k, v in rows]
-    lines += ["", f"Statistics below are over the summary's metrics window: ticks ending after the first {settle:g} s.", ""]
+    lines += ["", f"Statistics below are over the summary's metrics window: ticks observed at t ≥ {settle:g} s.", ""]
     lines += ["## CoM error (measured − reference)", ""] + _com_table(log, settle, dt, summary)
     lines += ["## Contacts", ""] + _contact_table(log, settle, dt)
     pushes = log.events("/pushes")
