@@ -10,6 +10,7 @@ import logging
 from typing import Any
 
 from fsm_balance.fsm.executor import Executor
+from fsm_balance.telemetry import Gui, Logger
 
 log = logging.getLogger("fsm_balance")
 
@@ -23,6 +24,8 @@ class FsmHost:
         self.events: list[dict[str, Any]] = []  # every FSM event, in order (the log reads them)
         self.executors: list[Executor] = []  # main first, then nested (Meta) ones
         self.messages: list[tuple[str, str]] = []
+        self.logger = Logger()  # log entries by source (states, tasks, components add and remove their own)
+        self.gui = Gui()  # panel elements by source and category
 
     def fsm_event(self, kind: str, data: dict[str, Any]) -> None:
         self.events.append({"time": self.time, "kind": kind, **data})

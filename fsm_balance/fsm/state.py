@@ -113,6 +113,8 @@ class State:
         for task in list(self._owned_tasks):
             ctl.solver.remove_task(task)
         self._owned_tasks.clear()
+        ctl.logger.remove(self)  # the log entries and panel elements it registered (mc_rtc's removeFromLogger/GUI)
+        ctl.gui.remove(self)
         for c in self.config.remove_contacts_after:
             ctl.remove_contact(c)
         for c in self.config.add_contacts_after:

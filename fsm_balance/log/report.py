@@ -123,7 +123,8 @@ def push_spans(log: RunLog, dt: float) -> list[tuple[float, float]]:
 def _state_labels(states: list[tuple[float, str]], min_gap: float) -> list[tuple[float, str]]:
     """State starts closer than ``min_gap`` [s] share one label ("A → B") so they stay legible."""
     labels: list[tuple[float, str]] = []
-    for t, name in sorted(states):
+    for t, full in sorted(states):
+        name = full.rsplit("/", 1)[-1]  # a nested state is labelled by its own name
         if labels and t - labels[-1][0] < min_gap:
             labels[-1] = (labels[-1][0], f"{labels[-1][1]} → {name}")
         else:
@@ -141,8 +142,9 @@ def _mark(axes: Sequence[Axes], marks: Marks) -> None:
         if k == 0:
             lo, hi = ax.get_xlim()
             for t, label in _state_labels(marks.states, 0.04 * (hi - lo)):
-                ax.text(t, 1.02, label, transform=blended_transform_factory(ax.transData, ax.transAxes),
-                        rotation=90, fontsize=6, va="bottom", ha="center", color="0.25", clip_on=False)
+                ax.text(t, 0.97, label, transform=blended_transform_factory(ax.transData, ax.transAxes),
+                        rotation=90, fontsize=6, va="top", ha="right", color="0.25",
+                        bbox={"boxstyle": "square,pad=0.1", "fc": "white", "ec": "none", "alpha": 0.7})
 
 
 def _line(ax: Axes, log: RunLog, entity: str, scale: float, label: str, **style: Any) -> Plotted:
