@@ -38,12 +38,13 @@ class LogEntry:
     name: str
     getter: Getter
     unit: str = ""
-    labels: tuple[str, ...] = ()  # one per component; () for a scalar
+    labels: tuple[str, ...] = ()  # one per component (rerun leaves /<name>/<label>); () with size 1: a scalar
     rate: float | None = None  # [Hz] decimation for signals a person does not need at the tick rate; None: every tick
+    width: int = 0  # components of an unlabelled vector (one multi-series entity); 0: len(labels) or 1
 
     @property
     def size(self) -> int:
-        return max(1, len(self.labels))
+        return self.width or max(1, len(self.labels))
 
     def sample(self) -> np.ndarray:
         """The current value as ``(size,)`` floats (NaN where the getter has none)."""
@@ -64,13 +65,17 @@ class Logger:
         self.version = 0  # bumped whenever the set of entries changes (the recorder re-lays out)
 
     def add(self, source: object, name: str, getter: Getter, *, unit: str = "", labels: tuple[str, ...] | list[str] = (),
-            rate: float | None = None) -> LogEntry:
+            rate: float | None = None, size: int = 0) -> LogEntry:
+        """Log ``getter()`` every tick under ``name``: a scalar, a vector with ``labels`` (x, y, z, ...),
+        or an unlabelled vector of ``size`` components."""
         if not name or name.startswith("/") or name.endswith("/"):
             raise TelemetryError(f"log entry name '{name}': a non-empty path like 'balance/com/error' (no leading or trailing '/')")
         held = self._entries.get(name)
         if held is not None and held[0] is not source:
             raise TelemetryError(f"log entry '{name}' is already logged by {_who(held[0])}; pick another name or remove it first")
-        entry = LogEntry(name, getter, unit, tuple(labels), rate)
+        if labels and size and size != len(labels):
+            raise TelemetryError(f"log entry '{name}': size {size} but {len(labels)} labels")
+        entry = LogEntry(name, getter, unit, tuple(labels), rate, size if not labels else 0)
         self._entries[name] = (source, entry)
         self.version += 1
         return entry
@@ -152,7 +157,20 @@ class Plot:
     window: float = 10.0  # [s] shown
 
 
-Element = Label | Checkbox | NumberInput | ArrayInput | Button | Plot
+@dataclass(frozen=True)
+class Arrow:
+    """A 3D arrow in the panel's scene (e.g. a reference force at a contact), from ``origin()``
+    [m, world] along ``vector()`` (world; a force [N] is drawn with the panel's force scale).
+    Either getter may return None: nothing is drawn that frame."""
+
+    name: str
+    origin: Callable[[], np.ndarray | None]
+    vector: Callable[[], np.ndarray | None]
+    color: tuple[int, int, int] = (255, 160, 0)
+    force: bool = True  # scaled like the contact forces (False: drawn at its length in metres)
+
+
+Element = Label | Checkbox | NumberInput | ArrayInput | Button | Plot | Arrow
 
 
 @dataclass(frozen=True)

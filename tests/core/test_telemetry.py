@@ -55,3 +55,11 @@ def test_gui_elements_by_source_and_category() -> None:
     assert gui.remove(a) == 1
     assert gui.remove_category(("Other",)) == 1
     assert gui.elements() == ()
+
+
+def test_unlabelled_vector_entry() -> None:
+    log, a = Logger(), _Src("A")
+    e = log.add(a, "x", lambda: np.arange(5.0), size=5)
+    assert e.size == 5 and e.sample().shape == (5,)
+    with pytest.raises(TelemetryError, match="size 2 but 3 labels"):
+        log.add(a, "y", lambda: np.zeros(3), labels=("x", "y", "z"), size=2)
