@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # JVRC-1 on compliant pads (thesis §5.4.1 scenario 2, table 5.2): HalfSitting, then the
 # compliant balance controller, then three pushes at the torso (+x, -x, +y), 3 s apart.
 #   fsm-balance run configs/compliant_standing.yaml

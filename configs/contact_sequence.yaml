@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # A scripted multi-contact sequence with the balance running throughout: JVRC-1 on padded feet
 # puts its left hand on a padded rail, then its right hand on the other, takes the left hand off,
 # then the right one, back to two feet. CompliantBalance follows the controller's contact set:

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # JVRC-1 stands in half-sitting on a rigid floor: the smallest complete scenario.
 #   fsm-balance run configs/half_sitting.yaml --headless --duration 10 --summary out.json
 robot: jvrc1

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # Right hand on a padded table: the thesis' multi-contact scenario (§5.4.1 scenario 3, table 5.3)
 # on JVRC-1. HalfSitting; the CoM moves 5 cm forward while the right hand reaches over the table
 # (MetaTasks); AddContact lowers the palm until the table pushes back; CompliantBalance then runs

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # JVRC-1 on the rigid floor (thesis §5.4.1 scenario 1, table 5.1): HalfSitting, then the compliant
 # balance controller with a stiff belief, then three pushes at the torso (+x, -x, +y), 3 s apart.
 #   fsm-balance run configs/rigid_standing.yaml --headless --duration 12 --no-log --summary out.json

@@ -1,3 +1,4 @@
+# yaml-language-server: $schema=./scenario.schema.json
 # Four compliant contacts: thesis §4.3.2 scenario (b) (table 4.2) on JVRC-1. CompliantBalance
 # starts on the feet; both palms go down onto padded rails on either side (a table-like support
 # under the hanging hands), the balance re-captures on the four contacts, and the torso is pushed

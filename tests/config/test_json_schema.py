@@ -88,3 +88,17 @@ def test_plugin_state_types_are_in_the_schema(tmp_path: Path) -> None:
     v = jsonschema.Draft202012Validator(schema)
     assert _errors(v, {"states": {"W": {"base": "Wave", "amplitude": 0.2}}}) == []
     assert _errors(v, {"states": {"W": {"base": "Wave", "amplitud": 0.2}}})
+
+
+def test_the_committed_schema_is_the_generated_one() -> None:
+    from fsm_balance.config.scenario_schema import schema_text
+
+    committed = (ROOT / "configs" / "scenario.schema.json").read_text()
+    assert committed == schema_text(scenario_schema()), "regenerate: fsm-balance schema --out configs/scenario.schema.json"
+
+
+@pytest.mark.parametrize("path", sorted((ROOT / "configs").glob("*.yaml")), ids=lambda p: p.name)
+def test_shipped_configs_name_the_schema(path: Path) -> None:
+    first = path.read_text().splitlines()[0]
+    assert first == "# yaml-language-server: $schema=./scenario.schema.json"
+    assert (path.parent / "scenario.schema.json").is_file()
