@@ -56,11 +56,23 @@ def import_plugin_file(path: Path, kind: str) -> ModuleType:
     sys.modules[name] = module  # dataclasses resolve annotations through sys.modules
     try:
         spec.loader.exec_module(module)
-    except Exception as exc:  # any import-time error of a plugin is a PluginError
+    except Exception as exc:  # any import-time error of a plugin is a PluginError, at the plugin's own line
         del sys.modules[name]
         tb = traceback.format_exception_only(type(exc), exc)[-1].strip()
-        raise PluginError(f"{path}: import failed: {tb}") from exc
+        raise PluginError(f"{path}:{_plugin_line(exc, path)}: import failed: {tb}") from exc
     return module
+
+
+def _plugin_line(exc: BaseException, path: Path) -> int:
+    """The line of ``path`` where the import failed: a SyntaxError's own, else the deepest
+    traceback frame in that file (0 when the file is not on the traceback)."""
+    if isinstance(exc, SyntaxError) and exc.filename and Path(exc.filename).resolve() == path:
+        return int(exc.lineno or 0)
+    line = 0
+    for frame in traceback.extract_tb(exc.__traceback__):
+        if Path(frame.filename).resolve() == path:
+            line = frame.lineno or 0
+    return line
 
 
 @dataclass

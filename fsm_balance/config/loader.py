@@ -61,6 +61,15 @@ def _paths(tree: MarkedMap, key_name: str, base: Path) -> list[Path]:
     return out
 
 
+def _registry(tree: MarkedMap, key_name: str, kind: str, export: str, cls: type, base: Path) -> Registry:
+    """The built-in plugins plus the folders of ``key_name``; a failing plugin is reported at that
+    key's line (the message names the plugin file and its own line)."""
+    try:
+        return load_registry(kind, export, _paths(tree, key_name, base), base=cls)
+    except PluginError as exc:
+        raise ConfigError(str(exc), mark=tree.mark_of(key_name), path=key_name) from None
+
+
 CONTROL_MODES = ("position", "torque")
 
 
@@ -133,11 +142,8 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     env_cfg = build(EnvironmentConfig, env_raw, mark=tree.mark_of("environment"), path="environment", ctx=module.names())
     env_surfaces = environment_surfaces(env_cfg)
 
-    try:
-        state_registry = load_registry("states", "STATES", _paths(tree, "StatesPaths", base), base=State)
-        task_registry = load_registry("tasks", "TASKS", _paths(tree, "TasksPaths", base), base=Task)
-    except PluginError as exc:
-        raise ConfigError(str(exc), mark=tree.mark_of("StatesPaths")) from None
+    state_registry = _registry(tree, "StatesPaths", "states", "STATES", State, base)
+    task_registry = _registry(tree, "TasksPaths", "tasks", "TASKS", Task, base)
 
     ctx = module.names().with_names(env_surface=sorted(env_surfaces))
     ctx.services["tasks"] = task_registry
@@ -171,3 +177,37 @@ def describe(scenario: Scenario) -> dict[str, Any]:
         "control_mode": scenario.config.simulation.control_mode,
         "backend": scenario.config.solver.backend,
     }
+
+
+@dataclass(frozen=True)
+class Variants:
+    """Every robot section × control-mode section of a scenario, each loaded as ``run`` would."""
+
+    scenarios: list[Scenario]
+    skipped: list[str]  # sections that could not be checked here, with why (e.g. a robot package missing)
+
+
+def load_every_variant(path: str | Path, overrides: Iterable[str] = ()) -> Variants:
+    """``fsm-balance check``: the scenario as selected, then once per other ``robots:`` and
+    ``control_modes:`` section (``--set robot=<name>`` / ``simulation.control_mode=<mode>``), so a
+    typo in a section the current run does not select is still an error with its file:line."""
+    from fsm_balance.errors import RobotModuleError
+
+    overrides = list(overrides)
+    first = load_scenario(path, overrides)
+    tree = load_yaml(Path(path))
+    robots = [str(r) for r in tree.get("robots") or {}] if isinstance(tree, MarkedMap) else []
+    modes = [str(m) for m in tree.get("control_modes") or {}] if isinstance(tree, MarkedMap) else []
+    robot_choices = [first.module.name] + [r for r in robots if r != first.module.name]
+    mode_choices = [first.config.simulation.control_mode] + [m for m in modes if m != first.config.simulation.control_mode]
+    out, skipped = [first], []
+    for i, robot in enumerate(robot_choices):
+        for j, mode in enumerate(mode_choices):
+            if i == 0 and j == 0:
+                continue
+            extra = [*overrides, f"robot={robot}", f"simulation.control_mode={mode}"]
+            try:
+                out.append(load_scenario(path, extra))
+            except RobotModuleError as exc:
+                skipped.append(f"robots.{robot} ({mode}): not checked, the robot module does not load here: {exc}")
+    return Variants(out, skipped)

@@ -38,6 +38,10 @@ class ScenarioConfig:
     control_modes: Any = None  # per-control-mode sections (``control_modes: {torque: {...}}``)
 
     def __check__(self) -> list[tuple[str, str]]:
+        keys = [c.key for c in self.contacts]
+        twice = sorted({k for k in keys if keys.count(k) > 1})
+        if twice:
+            return [("contacts", f"contact {twice[0][0]} / {twice[0][1]} is listed twice; list each contact once")]
         ratio = self.timestep / self.simulation.timestep
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             return [("timestep", f"the control period ({self.timestep} s) must be a multiple of simulation.timestep ({self.simulation.timestep} s)")]

@@ -54,8 +54,38 @@ class MarkedList(list):
         return out
 
 
+MAX_DEPTH = 64  # nesting levels a scenario file may use (deeper: an error, not a RecursionError)
+MAX_NODES = 200_000  # YAML nodes after alias expansion (a "billion laughs" file stops here, in bounded memory)
+MAX_INT_DIGITS = 30  # an integer written with more digits is an error, not an OverflowError later
+
+
 class _Loader(yaml.SafeLoader):
-    """SafeLoader that also reads YAML 1.2 floats such as ``2e4`` (PyYAML alone reads a string)."""
+    """SafeLoader that also reads YAML 1.2 floats such as ``2e4`` (PyYAML alone reads a string),
+    refuses nesting deeper than :data:`MAX_DEPTH` while composing (PyYAML's composer recurses),
+    and integers longer than :data:`MAX_INT_DIGITS` digits."""
+
+    source = "<config>"
+    _depth = 0
+
+    def compose_node(self, parent: yaml.Node | None, index: Any) -> yaml.Node | None:
+        self._depth += 1
+        try:
+            if self._depth > MAX_DEPTH:
+                line = self.peek_event().start_mark.line + 1
+                raise ConfigError(f"nesting deeper than {MAX_DEPTH} levels; flatten the file", mark=Mark(self.source, line))
+            return super().compose_node(parent, index)
+        finally:
+            self._depth -= 1
+
+    def construct_yaml_int(self, node: yaml.ScalarNode) -> int:
+        digits = sum(ch.isdigit() for ch in str(node.value))
+        if digits > MAX_INT_DIGITS:
+            raise ConfigError(f"an integer of {digits} digits; a number here has at most {MAX_INT_DIGITS}",
+                              mark=_mark(node, self.source))
+        return int(super().construct_yaml_int(node))
+
+
+_Loader.add_constructor("tag:yaml.org,2002:int", _Loader.construct_yaml_int)
 
 
 _FLOAT_12 = re.compile(
@@ -78,21 +108,37 @@ def _mark(node: yaml.Node, source: str) -> Mark:
     return Mark(source, node.start_mark.line + 1)
 
 
-def _construct(node: yaml.Node, source: str, loader: _Loader) -> Any:
+class _Budget:
+    """Counts the nodes built (aliases expand: the same node may be built many times)."""
+
+    def __init__(self) -> None:
+        self.nodes = 0
+
+    def spend(self, node: yaml.Node, source: str) -> None:
+        self.nodes += 1
+        if self.nodes > MAX_NODES:
+            raise ConfigError(f"more than {MAX_NODES} YAML nodes once aliases are expanded (an alias bomb?); "
+                              "write the values out or use fewer nested aliases", mark=_mark(node, source))
+
+
+def _construct(node: yaml.Node, source: str, loader: _Loader, budget: _Budget) -> Any:
+    budget.spend(node, source)
     if isinstance(node, yaml.MappingNode):
         loader.flatten_mapping(node)
         out = MarkedMap(mark=_mark(node, source))
         for key_node, value_node in node.value:
+            if not isinstance(key_node, yaml.ScalarNode):
+                raise ConfigError("a mapping key must be a plain name or number, not a list or a mapping", mark=_mark(key_node, source))
             key = loader.construct_object(key_node, deep=True)
             if key in out:
                 raise ConfigError(f"duplicate key '{key}'", mark=_mark(key_node, source))
-            out[key] = _construct(value_node, source, loader)
+            out[key] = _construct(value_node, source, loader, budget)
             out.key_marks[key] = _mark(key_node, source)
         return out
     if isinstance(node, yaml.SequenceNode):
         out_list = MarkedList(mark=_mark(node, source))
         for item in node.value:
-            out_list.append(_construct(item, source, loader))
+            out_list.append(_construct(item, source, loader, budget))
             out_list.item_marks.append(_mark(item, source))
         return out_list
     return loader.construct_object(node, deep=True)
@@ -101,14 +147,17 @@ def _construct(node: yaml.Node, source: str, loader: _Loader) -> Any:
 def parse_yaml(text: str, source: str) -> Any:
     """Parse YAML text into MarkedMap/MarkedList/scalars; syntax errors become ConfigError."""
     loader = _Loader(text)
+    loader.source = source
     try:
         node = loader.get_single_node()
         if node is None:
             return MarkedMap(mark=Mark(source, 1))
-        return _construct(node, source, loader)
+        return _construct(node, source, loader, _Budget())
     except yaml.MarkedYAMLError as exc:
         line = exc.problem_mark.line + 1 if exc.problem_mark is not None else 0
         raise ConfigError(f"invalid YAML: {exc.problem}", mark=Mark(source, line)) from None
+    except yaml.YAMLError as exc:  # e.g. a reader error (a control character)
+        raise ConfigError(f"invalid YAML: {exc}", mark=Mark(source, 0)) from None
     finally:
         loader.dispose()
 
@@ -117,9 +166,15 @@ def load_yaml(path: str | Path) -> Any:
     """Read and parse a YAML file with line marks."""
     p = Path(path)
     try:
-        text = p.read_text()
+        data = p.read_bytes()
     except OSError as exc:
         raise ConfigError(f"cannot read file: {exc.strerror}", mark=Mark(str(p), 0)) from None
+    try:
+        text = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = data[:exc.start].count(b"\n") + 1
+        raise ConfigError(f"the file is not UTF-8 text (byte 0x{data[exc.start]:02x}); save it as UTF-8",
+                          mark=Mark(str(p), line)) from None
     return parse_yaml(text, str(p))
 
 

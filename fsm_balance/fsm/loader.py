@@ -128,4 +128,10 @@ def check_init(init: Any, transitions: list[Transition], library: StateLibrary, 
         return transitions[0].source
     if not isinstance(init, str) or init not in library:
         raise UnknownNameError("state", str(init), library.names(), mark=mark, path=path)
+    if init not in library.defs:  # a bare state type: it must run on its defaults
+        try:
+            library.definition(init)
+        except ConfigError as exc:
+            raise ConfigError(f"state type '{init}' cannot run without configuration ({exc.detail}); define a state with base: {init}",
+                              mark=mark, path=path) from None
     return init

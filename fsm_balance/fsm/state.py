@@ -15,7 +15,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
-from fsm_balance.config.strict import key, ref
+from fsm_balance.config.strict import check, key, positive, ref
 
 if TYPE_CHECKING:
     from fsm_balance.fsm.executor import StateLibrary
@@ -28,7 +28,7 @@ class ContactSpec:
     robot_surface: str = field(metadata=ref("surface"))
     env_surface: str = field(default="floor", metadata=ref("env_surface"))
     dof: tuple[float, float, float, float, float, float] = (1.0, 1.0, 1.0, 1.0, 1.0, 1.0)
-    friction: float = 0.7  # Coulomb coefficient, used by friction-cone constraints
+    friction: float = field(default=0.7, metadata=check(positive))  # Coulomb coefficient μ, used by friction-cone constraints
 
     @property
     def key(self) -> tuple[str, str]:
