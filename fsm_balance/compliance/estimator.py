@@ -1,0 +1,139 @@
+"""Online estimate of one contact's stiffness and damping per axis (issue 13; SPEC §2).
+
+SPEC §2 models each contact as a 6-axis spring-damper to a rest pose (p_r, R_r), diagonal in
+the contact frame:
+
+    f = −Kfp (p_c − p_r) − Kfd ṗ_c,    t = −Ktp Θ(R_c R_rᵀ) − Ktd ω_c
+
+Expressed in the axes of a fixed contact frame R_0 (the rest frame, or any frame fixed to the
+environment surface), every axis is then one scalar spring-damper, and
+:class:`~fsm_balance.compliance.estimator_axis.AxisEstimator` fits it by gated recursive least
+squares. The six axes are (x, y tangential, z normal, tilt about x, tilt about y, yaw); the
+result is the model's four 3-vectors Kfp, Kfd, Ktp, Ktd, each with a std per entry.
+
+Inputs (:func:`contact_signals`), per sample:
+
+- deflection ``(R_0ᵀ (p_c − p_0), Θ(R_0ᵀ R_c))`` [m, rad] and rate ``(R_0ᵀ ṗ_c, R_0ᵀ ω_c)``
+  [m/s, rad/s] of the robot surface (p_c, R_c) against the reference pose (p_0, R_0);
+- the measured wrench, environment on robot, rotated into R_0: the estimator fits the wrench
+  on the environment, ``y = −w`` (the spring's restoring sign of SPEC §2).
+
+Where the deflection comes from:
+
+- The robot surface pose and twist come from the kinematics and the base estimate (the
+  observer's q, v through ``ctl.real.frame_pose`` / ``frame_velocity``); the wrench from the F/T
+  sensors. A real robot has both.
+- The rest pose does not have to be known: against any fixed reference pose p_0 the model is
+  ``y = k (x − x_rest) + d ẋ`` and the constant ``−k x_rest`` (with the preload) is the axis'
+  bias term c. So the surface's pose when the contact was made (AddContact) serves as p_0 on
+  a real robot. In the simulator the pad's rest frame (``SceneInfo.pads[..].rest_position``,
+  ``rest_rotation``) is also available; it gives the same k and d (checked in
+  ``benchmarks/estimator_check.py``). For the tilts, Θ of a frame fixed to the surface at rest
+  and of R_0 differ to first order by a constant as well, so the same holds at small angles.
+- What the model cannot absorb is a contact that is not whole: a sole rolling on its edge
+  (CoP at the border) deflects the surface without deflecting the environment. Such samples
+  must be flagged ``valid=False`` by the caller (:meth:`ContactEstimator.update`).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike
+
+from fsm_balance.compliance.estimator_axis import AxisEstimator, ParameterEstimate
+from fsm_balance.compliance.estimator_config import EstimatorConfig
+from fsm_balance.compliance.so3 import Array, theta
+
+AXES = ("x", "y", "z", "tilt_x", "tilt_y", "yaw")  # contact frame: x, y tangential, z normal
+DAMPING_STD_FLOOR = 0.01  # [-] a zero damping belief gets a prior std of this fraction of damping_max
+
+
+@dataclass(frozen=True)
+class ContactSignals:
+    """One estimator sample in the axes of the contact's reference frame."""
+
+    deflection: Array  # (6,) [m x3, rad x3] (R_0ᵀ (p_c − p_0), Θ(R_0ᵀ R_c))
+    rate: Array  # (6,) [m/s x3, rad/s x3] (R_0ᵀ ṗ_c, R_0ᵀ ω_c)
+    wrench: Array  # (6,) [N x3, N.m x3] environment on robot, about the surface origin
+
+
+def contact_signals(surface_rotation: ArrayLike, surface_position: ArrayLike, linear_velocity: ArrayLike,
+                    angular_velocity: ArrayLike, force: ArrayLike, moment: ArrayLike,
+                    reference_rotation: ArrayLike, reference_position: ArrayLike) -> ContactSignals:
+    """The estimator's inputs from the surface pose (world <- surface R_c, p_c [m]), its world twist
+    [m/s, rad/s], the measured surface-frame wrench on the robot [N, N.m] and the reference (R_0, p_0)."""
+    Rc, R0 = np.asarray(surface_rotation, float), np.asarray(reference_rotation, float)
+    R0c = R0.T @ Rc
+    deflection = np.concatenate([R0.T @ (np.asarray(surface_position, float) - np.asarray(reference_position, float)),
+                                 theta(R0c)])
+    rate = np.concatenate([R0.T @ np.asarray(linear_velocity, float), R0.T @ np.asarray(angular_velocity, float)])
+    wrench = np.concatenate([R0c @ np.asarray(force, float), R0c @ np.asarray(moment, float)])
+    return ContactSignals(deflection, rate, wrench)
+
+
+@dataclass(frozen=True)
+class ContactEstimate:
+    """The handed-out estimate of one contact (SPEC §2 gains as contact-frame 3-vectors) and its confidence."""
+
+    Kfp: Array  # (3,) [N/m]
+    Kfd: Array  # (3,) [N.s/m]
+    Ktp: Array  # (3,) [N.m/rad]
+    Ktd: Array  # (3,) [N.m.s/rad]
+    Kfp_std: Array  # (3,) [N/m] one standard deviation
+    Kfd_std: Array  # (3,) [N.s/m]
+    Ktp_std: Array  # (3,) [N.m/rad]
+    Ktd_std: Array  # (3,) [N.m.s/rad]
+    stiffness_ready: Array  # (6,) bool per axis (AXES): enough excited samples, else the prior is handed out
+    damping_ready: Array  # (6,) bool per axis
+
+    def as_dict(self) -> dict[str, list[float]]:
+        """``{Kfp, Kfd, Ktp, Ktd}`` as lists (the run summary's ``extra.balance.estimates`` entry)."""
+        return {k: [float(v) for v in getattr(self, k)] for k in ("Kfp", "Kfd", "Ktp", "Ktd")}
+
+
+class ContactEstimator:
+    """Six :class:`AxisEstimator` of one contact, started from the controller's belief."""
+
+    def __init__(self, config: EstimatorConfig, Kfp: ArrayLike, Kfd: ArrayLike, Ktp: ArrayLike, Ktd: ArrayLike) -> None:
+        self.config = config
+        stiffness = np.concatenate([np.broadcast_to(np.asarray(Kfp, float), 3), np.broadcast_to(np.asarray(Ktp, float), 3)])
+        damping = np.concatenate([np.broadcast_to(np.asarray(Kfd, float), 3), np.broadcast_to(np.asarray(Ktd, float), 3)])
+        rel = config.prior_relative_std
+        self.axes = []
+        for i in range(6):
+            ax = config.axis(i)
+            damping_std = rel * max(abs(damping[i]), DAMPING_STD_FLOOR * ax.damping_max)
+            self.axes.append(AxisEstimator(ax, config.forgetting_factor, config.excitation_window, config.min_samples,
+                                           stiffness[i], damping[i], rel * abs(stiffness[i]), damping_std))
+        self.invalid = 0  # samples the caller flagged outside the contact model
+        self.rejected = 0  # samples with a non-finite entry, skipped
+
+    def set_normal_stiffness(self, estimate: ParameterEstimate) -> None:
+        """Start the normal axis from a first estimate (:func:`first_estimate_from_approach`)."""
+        self.axes[2].set_stiffness(estimate.value, estimate.std)
+
+    def update(self, signals: ContactSignals, *, valid: bool = True) -> list[str | None]:
+        """One sample; ``valid=False`` (partial contact, no load) skips it. Returns each axis' updated subset."""
+        if not valid:
+            self.invalid += 1
+            return [None] * 6
+        x, xd, y = (np.asarray(a, float) for a in (signals.deflection, signals.rate, signals.wrench))
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd)) and np.all(np.isfinite(y))):
+            self.rejected += 1
+            return [None] * 6
+        return [ax.update(x[i], xd[i], -y[i]) for i, ax in enumerate(self.axes)]
+
+    def estimate(self) -> ContactEstimate:
+        k = [ax.stiffness for ax in self.axes]
+        d = [ax.damping for ax in self.axes]
+
+        def values(ps: list[ParameterEstimate], attr: str) -> tuple[Array, Array]:
+            v = np.array([getattr(p, attr) for p in ps])
+            return v[:3], v[3:]
+
+        (kf, kt), (df, dt) = values(k, "value"), values(d, "value")
+        (kf_s, kt_s), (df_s, dt_s) = values(k, "std"), values(d, "std")
+        return ContactEstimate(kf, df, kt, dt, kf_s, df_s, kt_s, dt_s,
+                               np.array([p.ready for p in k]), np.array([p.ready for p in d]))
