@@ -7,7 +7,7 @@ the contact frame:
 
 Expressed in the axes of a fixed contact frame R_0 (the rest frame, or any frame fixed to the
 environment surface), every axis is then one scalar spring-damper, and
-:class:`~fsm_balance.compliance.estimator_axis.AxisEstimator` fits it by gated recursive least
+:class:`~fsm_balance.compliance.estimator_axis.AxesEstimator` fits them by gated recursive least
 squares. The six axes are (x, y tangential, z normal, tilt about x, tilt about y, yaw); the
 result is the model's four 3-vectors Kfp, Kfd, Ktp, Ktd, each with a std per entry.
 
@@ -31,8 +31,10 @@ Where the deflection comes from:
   ``benchmarks/estimator_check.py``). For the tilts, Θ of a frame fixed to the surface at rest
   and of R_0 differ to first order by a constant as well, so the same holds at small angles.
 - What the model cannot absorb is a contact that is not whole: a sole rolling on its edge
-  (CoP at the border) deflects the surface without deflecting the environment. Such samples
-  must be flagged ``valid=False`` by the caller (:meth:`ContactEstimator.update`).
+  (CoP at the border) deflects the surface without deflecting the environment, and may land
+  back elsewhere (it slipped 2.5 mm on the pad in the first push of compliant_standing). Such
+  samples must be flagged ``valid=False`` by the caller (:meth:`ContactEstimator.update`); the
+  preload, which holds the rest pose, is re-learnt when the contact is whole again.
 """
 
 from __future__ import annotations
@@ -42,7 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fsm_balance.compliance.estimator_axis import AxisEstimator, ParameterEstimate
+from fsm_balance.compliance.estimator_axis import AxesEstimator, ParameterEstimate
 from fsm_balance.compliance.estimator_config import EstimatorConfig
 from fsm_balance.compliance.so3 import Array, theta
 
@@ -94,46 +96,48 @@ class ContactEstimate:
 
 
 class ContactEstimator:
-    """Six :class:`AxisEstimator` of one contact, started from the controller's belief."""
+    """The six axes of one contact (:data:`AXES`), started from the controller's belief."""
 
     def __init__(self, config: EstimatorConfig, Kfp: ArrayLike, Kfd: ArrayLike, Ktp: ArrayLike, Ktd: ArrayLike) -> None:
         self.config = config
         stiffness = np.concatenate([np.broadcast_to(np.asarray(Kfp, float), 3), np.broadcast_to(np.asarray(Ktp, float), 3)])
         damping = np.concatenate([np.broadcast_to(np.asarray(Kfd, float), 3), np.broadcast_to(np.asarray(Ktd, float), 3)])
+        configs = [config.axis(i) for i in range(6)]
         rel = config.prior_relative_std
-        self.axes = []
-        for i in range(6):
-            ax = config.axis(i)
-            damping_std = rel * max(abs(damping[i]), DAMPING_STD_FLOOR * ax.damping_max)
-            self.axes.append(AxisEstimator(ax, config.forgetting_factor, config.excitation_window, config.min_samples,
-                                           stiffness[i], damping[i], rel * abs(stiffness[i]), damping_std))
+        damping_std = rel * np.maximum(np.abs(damping), DAMPING_STD_FLOOR * np.array([c.damping_max for c in configs]))
+        self.axes = AxesEstimator(configs, config.forgetting_factor, config.excitation_window, config.min_samples,
+                                  stiffness, damping, rel * np.abs(stiffness), damping_std)
         self.invalid = 0  # samples the caller flagged outside the contact model
-        self.rejected = 0  # samples with a non-finite entry, skipped
+        self._interrupted = False  # an invalid stretch since the last valid sample
 
     def set_normal_stiffness(self, estimate: ParameterEstimate) -> None:
         """Start the normal axis from a first estimate (:func:`first_estimate_from_approach`)."""
-        self.axes[2].set_stiffness(estimate.value, estimate.std)
+        self.axes.set_stiffness(2, estimate.value, estimate.std)
 
-    def update(self, signals: ContactSignals, *, valid: bool = True) -> list[str | None]:
-        """One sample; ``valid=False`` (partial contact, no load) skips it. Returns each axis' updated subset."""
+    def update(self, signals: ContactSignals, *, valid: bool = True) -> Array:
+        """One sample; ``valid=False`` (partial contact, no load) skips it, and the next valid sample
+        restarts the preload (:meth:`AxesEstimator.restart_contact`): the surface may have slipped.
+
+        Returns the (6, 3) mask of the parameters (k, d, c) each axis updated.
+        """
         if not valid:
             self.invalid += 1
-            return [None] * 6
-        x, xd, y = (np.asarray(a, float) for a in (signals.deflection, signals.rate, signals.wrench))
-        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd)) and np.all(np.isfinite(y))):
-            self.rejected += 1
-            return [None] * 6
-        return [ax.update(x[i], xd[i], -y[i]) for i, ax in enumerate(self.axes)]
+            self._interrupted = True
+            return np.zeros((6, 3), dtype=bool)
+        if self._interrupted:
+            self.axes.restart_contact()
+            self._interrupted = False
+        return self.axes.update(signals.deflection, signals.rate, -np.asarray(signals.wrench, float))
+
+    @property
+    def rejected(self) -> int:
+        """Samples with a non-finite entry, skipped."""
+        return self.axes.rejected
 
     def estimate(self) -> ContactEstimate:
-        k = [ax.stiffness for ax in self.axes]
-        d = [ax.damping for ax in self.axes]
-
-        def values(ps: list[ParameterEstimate], attr: str) -> tuple[Array, Array]:
-            v = np.array([getattr(p, attr) for p in ps])
-            return v[:3], v[3:]
-
-        (kf, kt), (df, dt) = values(k, "value"), values(d, "value")
-        (kf_s, kt_s), (df_s, dt_s) = values(k, "std"), values(d, "std")
-        return ContactEstimate(kf, df, kt, dt, kf_s, df_s, kt_s, dt_s,
+        k = [self.axes.stiffness(i) for i in range(6)]
+        d = [self.axes.damping(i) for i in range(6)]
+        kv, kd = np.array([p.value for p in k]), np.array([p.value for p in d])
+        ks, ds = np.array([p.std for p in k]), np.array([p.std for p in d])
+        return ContactEstimate(kv[:3], kd[:3], kv[3:], kd[3:], ks[:3], ds[:3], ks[3:], ds[3:],
                                np.array([p.ready for p in k]), np.array([p.ready for p in d]))

@@ -1,6 +1,6 @@
-"""One axis of a contact: stiffness, damping and preload by gated recursive least squares.
+"""Contact axes: stiffness, damping and preload per axis by gated recursive least squares.
 
-Model of the axis (SPEC §2, one diagonal entry of the contact-frame K and D):
+Model of each axis (SPEC §2, one diagonal entry of the contact-frame K and D):
 
     y = k x + d ẋ + c + e,    φ = (x, ẋ, 1),  θ = (k, d, c)
 
@@ -30,19 +30,25 @@ Schur complement: the information matrix along that parameter); likewise for d. 
 their thresholds: (k, d, c) update. Otherwise (k, c) if std(x) is above its threshold, else
 (d, c) if std(ẋ) is, else nothing moves (at rest, P and σ² are kept: no covariance wind-up).
 After each update θ is projected on the physical box k ∈ [k_min, k_max], d ∈ [0, d_max].
+
+The axes are independent; :class:`AxesEstimator` runs n of them as arrays (one contact: n = 6),
+so one sample costs a few dozen small numpy operations whatever n. An axis whose subset is
+empty is left bit-for-bit unchanged (zero gain, no forgetting).
 """
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from fsm_balance.compliance.estimator_config import AxisConfig
 from fsm_balance.compliance.so3 import Array
 
 K, D, C = 0, 1, 2  # parameter indices in θ
-_SUBSETS = {"kdc": np.array([K, D, C]), "kc": np.array([K, C]), "dc": np.array([D, C])}
+_TINY = 1e-300  # guards the Schur complements against 0 / 0
 
 
 @dataclass(frozen=True)
@@ -56,126 +62,143 @@ class ParameterEstimate:
 
 
 class _ExcitationWindow:
-    """Exponentially weighted covariance of (x, ẋ) over ~``samples`` samples, shifted by the first sample."""
+    """Exponentially weighted covariance of (x, ẋ) per axis over ~``samples`` samples.
 
-    def __init__(self, samples: int) -> None:
+    The sums are taken about the first sample, so a large constant deflection does not cancel
+    the small variance out of float64.
+    """
+
+    def __init__(self, n: int, samples: int) -> None:
+        self.samples = samples
         self.decay = 1.0 - 1.0 / samples
         self.origin: Array | None = None
         self.weight = 0.0
-        self.sum = np.zeros(2)
-        self.sum_sq = np.zeros((2, 2))
+        self.sums = np.zeros((n, 5))  # Σ x, Σ ẋ, Σ x², Σ ẋ², Σ x ẋ (weighted)
 
-    def add(self, z: Array) -> None:
+    def add(self, x: Array, xd: Array) -> None:
         if self.origin is None:
-            self.origin = z.copy()
-        z = z - self.origin
+            self.origin = np.stack([x, xd], axis=1)
+        u, v = x - self.origin[:, 0], xd - self.origin[:, 1]
         self.weight = self.decay * self.weight + 1.0
-        self.sum = self.decay * self.sum + z
-        self.sum_sq = self.decay * self.sum_sq + np.outer(z, z)
+        self.sums = self.decay * self.sums + np.stack([u, v, u * u, v * v, u * v], axis=1)
 
-    def covariance(self) -> Array:
+    def moments(self) -> tuple[Array, Array, Array]:
+        """(var x, var ẋ, cov(x, ẋ)) per axis; zeros before two samples."""
         if self.weight < 2.0:
-            return np.zeros((2, 2))
-        mean = self.sum / self.weight
-        return self.sum_sq / self.weight - np.outer(mean, mean)
+            z = np.zeros(self.sums.shape[0])
+            return z, z, z
+        m = self.sums / self.weight
+        return m[:, 2] - m[:, 0] ** 2, m[:, 3] - m[:, 1] ** 2, m[:, 4] - m[:, 0] * m[:, 1]
 
 
-class AxisEstimator:
-    """Stiffness k, damping d and preload c of one contact axis (see the module docstring)."""
+class AxesEstimator:
+    """Stiffness k, damping d and preload c of n independent contact axes (the module docstring)."""
 
-    def __init__(self, config: AxisConfig, forgetting_factor: float, excitation_window: int, min_samples: int,
-                 stiffness: float, damping: float, stiffness_std: float, damping_std: float) -> None:
-        self.config = config
+    def __init__(self, configs: Sequence[AxisConfig], forgetting_factor: float, excitation_window: int, min_samples: int,
+                 stiffness: ArrayLike, damping: ArrayLike, stiffness_std: ArrayLike, damping_std: ArrayLike) -> None:
+        n = len(configs)
         self.forgetting = forgetting_factor
         self.min_samples = min_samples
-        self.theta = np.array([float(np.clip(stiffness, config.stiffness_min, config.stiffness_max)),
-                               float(np.clip(damping, 0.0, config.damping_max)), 0.0])
-        self.prior = self.theta[:2].copy()
-        self.prior_std = np.array([float(stiffness_std), float(damping_std)])
-        self.noise_var = config.noise_std**2  # [N² | (N.m)²] σ²
-        self.P = np.diag([stiffness_std**2, damping_std**2, config.bias_std**2]) / self.noise_var
-        self.window = _ExcitationWindow(excitation_window)
-        self.updates = np.zeros(2, dtype=int)  # per k, d
-        self.rest_samples = 0  # finite samples that excited nothing
-        self.rejected = 0  # non-finite samples skipped
+        self.k_min, self.k_max, self.d_max = (np.array([getattr(c, a) for c in configs]) for a in ("stiffness_min", "stiffness_max", "damping_max"))
+        self.thr_x2 = np.array([c.deflection_threshold for c in configs]) ** 2  # [m² | rad²]
+        self.thr_v2 = np.array([c.rate_threshold for c in configs]) ** 2  # [(m/s)² | (rad/s)²]
+        self.theta = np.zeros((n, 3))
+        self.theta[:, K] = np.clip(np.broadcast_to(np.asarray(stiffness, float), n), self.k_min, self.k_max)
+        self.theta[:, D] = np.clip(np.broadcast_to(np.asarray(damping, float), n), 0.0, self.d_max)
+        self.prior = self.theta[:, :2].copy()
+        self.prior_std = np.stack([np.broadcast_to(np.asarray(stiffness_std, float), n),
+                                   np.broadcast_to(np.asarray(damping_std, float), n)], axis=1).copy()
+        self.noise_var = np.array([c.noise_std for c in configs]) ** 2  # [N² | (N.m)²] σ² per axis
+        self.bias_var = np.array([c.bias_std for c in configs]) ** 2  # [N² | (N.m)²]
+        prior_var = np.stack([self.prior_std[:, 0] ** 2, self.prior_std[:, 1] ** 2, self.bias_var], axis=1)
+        self.P = np.einsum("ij,jk->ijk", prior_var / self.noise_var[:, None], np.eye(3))  # (n, 3, 3), cov(θ) = σ² P
+        self.window = _ExcitationWindow(n, excitation_window)
+        self.updates = np.zeros((n, 2), dtype=int)  # excited updates of k, d per axis
+        self.rest_samples = np.zeros(n, dtype=int)  # finite samples that excited nothing, per axis
+        self.rejected = 0  # samples with a non-finite entry, skipped
         self._started = False
 
-    def set_stiffness(self, value: float, std: float) -> None:
-        """Replace the stiffness prior (e.g. the guarded approach's slope) and its std."""
-        self.theta[K] = float(np.clip(value, self.config.stiffness_min, self.config.stiffness_max))
-        self.prior[K] = self.theta[K]
-        self.prior_std[K] = float(std)
-        self.P[K, :] = 0.0
-        self.P[:, K] = 0.0
-        self.P[K, K] = std**2 / self.noise_var
+    def set_stiffness(self, axis: int, value: float, std: float) -> None:
+        """Replace axis ``axis``'s stiffness prior (e.g. the guarded approach's slope) and its std."""
+        self.theta[axis, K] = self.prior[axis, K] = float(np.clip(value, self.k_min[axis], self.k_max[axis]))
+        self.prior_std[axis, K] = float(std)
+        self.P[axis, K, :] = self.P[axis, :, K] = 0.0
+        self.P[axis, K, K] = std**2 / self.noise_var[axis]
 
-    def excited(self) -> str | None:
-        """The parameter subset the current window excites ("kdc", "kc", "dc") or None."""
-        cov = self.window.covariance()
-        var_x, var_v, cov_xv = cov[0, 0], cov[1, 1], cov[0, 1]
-        thr_x, thr_v = self.config.deflection_threshold**2, self.config.rate_threshold**2
-        if var_x > thr_x and var_v > thr_v:
-            if var_x - cov_xv**2 / var_v > thr_x and var_v - cov_xv**2 / var_x > thr_v:
-                return "kdc"
-        if var_x > thr_x:
-            return "kc"
-        if var_v > thr_v:
-            return "dc"
-        return None
+    def restart_contact(self) -> None:
+        """The surface touched again (after slipping or rolling on an edge): its rest pose against
+        the reference changed. The preload is re-initialised from the next sample with its prior
+        std and no correlation; k, d, their covariance and σ² are kept; the window starts afresh."""
+        self._started = False
+        self.window = _ExcitationWindow(self.theta.shape[0], self.window.samples)
+        self.P[:, C, :] = 0.0
+        self.P[:, :, C] = 0.0
+        self.P[:, C, C] = self.bias_var / self.noise_var
 
-    def update(self, deflection: float, rate: float, wrench: float) -> str | None:
-        """One sample: x [m | rad], ẋ [m/s | rad/s], y [N | N.m] on the environment. Returns the updated subset."""
-        x, xd, y = float(deflection), float(rate), float(wrench)
-        if not (np.isfinite(x) and np.isfinite(xd) and np.isfinite(y)):
+    def excited(self) -> Array:
+        """(n, 3) bool: the parameters the current window excites, per axis (k, d, c)."""
+        var_x, var_v, cov = self.window.moments()
+        x_on, v_on = var_x > self.thr_x2, var_v > self.thr_v2
+        both = (x_on & v_on & (var_x - cov**2 / np.maximum(var_v, _TINY) > self.thr_x2)
+                & (var_v - cov**2 / np.maximum(var_x, _TINY) > self.thr_v2))
+        k_only = ~both & x_on
+        d_only = ~both & ~x_on & v_on
+        return np.stack([both | k_only, both | d_only, both | k_only | d_only], axis=1)
+
+    def update(self, deflection: ArrayLike, rate: ArrayLike, wrench: ArrayLike) -> Array:
+        """One sample per axis: x [m | rad], ẋ [m/s | rad/s], y [N | N.m] on the environment.
+
+        Returns the (n, 3) mask of the parameters it updated (all False for a skipped sample).
+        """
+        x, xd, y = (np.asarray(a, float) for a in (deflection, rate, wrench))
+        n = self.theta.shape[0]
+        if not (np.all(np.isfinite(x)) and np.all(np.isfinite(xd)) and np.all(np.isfinite(y))):
             self.rejected += 1
-            return None
-        phi = np.array([x, xd, 1.0])
+            return np.zeros((n, 3), dtype=bool)
+        phi = np.stack([x, xd, np.ones(n)], axis=1)
         if not self._started:  # the preload from the first sample and the prior k, d
-            self.theta[C] = y - self.theta[K] * x - self.theta[D] * xd
+            self.theta[:, C] = y - self.theta[:, K] * x - self.theta[:, D] * xd
             self._started = True
-        self.window.add(phi[:2])
-        subset = self.excited()
-        if subset is None:
-            self.rest_samples += 1
-            return None
-        self._rls_step(_SUBSETS[subset], phi, y)
-        for j in (K, D):
-            if j in _SUBSETS[subset]:
-                self.updates[j] += 1
-        return subset
+        self.window.add(x, xd)
+        mask = self.excited()
+        moving = mask[:, C]
+        self.rest_samples += ~moving
+        if moving.any():
+            self._step(mask, phi, y)
+            self.updates += mask[:, :2]
+        return mask
 
-    def _rls_step(self, a: Array, phi: Array, y: float) -> None:
-        forget = np.ones(3)
-        forget[a] = 1.0 / np.sqrt(self.forgetting)
-        P = self.P * np.outer(forget, forget)  # forgetting on the updated parameters only
-        residual = y - float(phi @ self.theta)
-        Pphi = P @ phi
-        innovation = 1.0 + float(phi @ Pphi)  # [-] innovation variance / σ², the held parameters' uncertainty included
-        self.noise_var = self.forgetting * self.noise_var + (1.0 - self.forgetting) * residual**2 / innovation
-        gain = np.zeros(3)
-        gain[a] = Pphi[a] / innovation
-        self.theta += gain * residual
-        IKH = np.eye(3) - np.outer(gain, phi)
-        P = IKH @ P @ IKH.T + np.outer(gain, gain)  # Joseph form: valid with the held rows of the gain at 0
-        self.P = 0.5 * (P + P.T)
-        self.theta[K] = np.clip(self.theta[K], self.config.stiffness_min, self.config.stiffness_max)
-        self.theta[D] = np.clip(self.theta[D], 0.0, self.config.damping_max)
+    def _step(self, mask: Array, phi: Array, y: Array) -> None:
+        forget = np.where(mask, 1.0 / np.sqrt(self.forgetting), 1.0)
+        P = self.P * forget[:, :, None] * forget[:, None, :]  # forgetting on the updated parameters only
+        residual = y - np.einsum("ij,ij->i", phi, self.theta)
+        Pphi = np.einsum("ijk,ik->ij", P, phi)
+        innovation = 1.0 + np.einsum("ij,ij->i", phi, Pphi)  # [-] innovation variance / σ², held parameters included
+        moving = mask[:, C]
+        lam = self.forgetting
+        self.noise_var = np.where(moving, lam * self.noise_var + (1.0 - lam) * residual**2 / innovation, self.noise_var)
+        gain = np.where(mask, Pphi / innovation[:, None], 0.0)
+        self.theta += gain * residual[:, None]
+        IKH = np.eye(3) - gain[:, :, None] * phi[:, None, :]
+        P = IKH @ P @ IKH.transpose(0, 2, 1) + gain[:, :, None] * gain[:, None, :]  # Joseph form: exact for any gain
+        self.P = 0.5 * (P + P.transpose(0, 2, 1))
+        self.theta[:, K] = np.clip(self.theta[:, K], self.k_min, self.k_max)
+        self.theta[:, D] = np.clip(self.theta[:, D], 0.0, self.d_max)
 
-    def _parameter(self, j: int) -> ParameterEstimate:
-        if self.updates[j] < self.min_samples:
-            return ParameterEstimate(float(self.prior[j]), float(self.prior_std[j]), int(self.updates[j]), False)
-        std = float(np.sqrt(max(self.P[j, j], 0.0) * self.noise_var))
-        return ParameterEstimate(float(self.theta[j]), std, int(self.updates[j]), True)
+    def parameter(self, axis: int, j: int) -> ParameterEstimate:
+        """Parameter ``j`` (K or D) of axis ``axis``: the estimate once ready, the prior before."""
+        updates = int(self.updates[axis, j])
+        if updates < self.min_samples:
+            return ParameterEstimate(float(self.prior[axis, j]), float(self.prior_std[axis, j]), updates, False)
+        std = float(np.sqrt(max(self.P[axis, j, j], 0.0) * self.noise_var[axis]))
+        return ParameterEstimate(float(self.theta[axis, j]), std, updates, True)
 
-    @property
-    def stiffness(self) -> ParameterEstimate:
-        return self._parameter(K)
+    def stiffness(self, axis: int) -> ParameterEstimate:
+        return self.parameter(axis, K)
 
-    @property
-    def damping(self) -> ParameterEstimate:
-        return self._parameter(D)
+    def damping(self, axis: int) -> ParameterEstimate:
+        return self.parameter(axis, D)
 
-    @property
-    def preload(self) -> float:
+    def preload(self, axis: int) -> float:
         """c [N | N.m]: the wrench on the environment at zero deflection and rate."""
-        return float(self.theta[C])
+        return float(self.theta[axis, C])

@@ -10,7 +10,7 @@ from scipy.linalg import expm
 
 from fsm_balance.compliance.estimator import ContactEstimator, ContactSignals, contact_signals
 from fsm_balance.compliance.estimator_approach import first_estimate_from_approach
-from fsm_balance.compliance.estimator_axis import AxisEstimator
+from fsm_balance.compliance.estimator_axis import AxesEstimator
 from fsm_balance.compliance.estimator_config import AxisConfig, EstimatorConfig
 from fsm_balance.compliance.so3 import exp_so3
 
@@ -105,11 +105,12 @@ def test_at_rest_nothing_moves() -> None:
     xd = np.zeros_like(x)
     w = wrench_on_robot(x, xd, TRUE_K, TRUE_D, True, rng)
     feed(est, x[:settle], xd[:settle], w[:settle])
-    before, rest_before = estimated(est), [ax.rest_samples for ax in est.axes]
+    before, rest_before, P_before = estimated(est), est.axes.rest_samples.copy(), est.axes.P.copy()
     feed(est, x[settle:], xd[settle:], w[settle:])
     for a, b in zip(before, estimated(est)):
         np.testing.assert_array_equal(a, b)
-    assert [ax.rest_samples - r for ax, r in zip(est.axes, rest_before)] == [rest] * 6
+    np.testing.assert_array_equal(est.axes.P, P_before)
+    np.testing.assert_array_equal(est.axes.rest_samples - rest_before, rest)
 
 
 def test_recovers_from_a_stiffness_step() -> None:
@@ -168,15 +169,16 @@ def test_estimates_stay_physical(k_scale: float, d_scale: float) -> None:
 
 def test_prior_is_handed_out_until_min_samples() -> None:
     cfg = EstimatorConfig()
-    ax = AxisEstimator(cfg.linear, cfg.forgetting_factor, cfg.excitation_window, cfg.min_samples,
+    ax = AxesEstimator([cfg.linear], cfg.forgetting_factor, cfg.excitation_window, cfg.min_samples,
                        stiffness=1e4, damping=100.0, stiffness_std=1e4, damping_std=100.0)
     t = np.arange(400) * DT
     x, xd = 1e-3 * np.sin(2 * np.pi * 2.0 * t), 1e-3 * 2 * np.pi * 2.0 * np.cos(2 * np.pi * 2.0 * t)
     for i in range(len(t)):
-        ax.update(x[i], xd[i], 2e4 * x[i] + 500.0 * xd[i])
-        k = ax.stiffness
+        ax.update([x[i]], [xd[i]], [2e4 * x[i] + 500.0 * xd[i]])
+        k = ax.stiffness(0)
         assert (k.value == 1e4 and k.std == 1e4) != k.ready
-    assert ax.stiffness.ready and abs(ax.stiffness.value / 2e4 - 1.0) < 0.02
+        assert k.ready == (k.updates >= cfg.min_samples)
+    assert ax.stiffness(0).ready and abs(ax.stiffness(0).value / 2e4 - 1.0) < 0.02
 
 
 @pytest.mark.parametrize("noise", [0.0, FORCE_NOISE])
@@ -219,3 +221,21 @@ def test_config_is_validated(bad: dict[str, float]) -> None:
         EstimatorConfig(**bad)  # type: ignore[arg-type]
     with pytest.raises(ValueError):
         AxisConfig(1e3, 1e2, 1.0, 1.0, 1.0, 1.0, 1.0)
+
+
+def test_relearns_the_preload_after_an_invalid_stretch() -> None:
+    """The surface lands back 2 mm / 5 mrad away after 0.5 s flagged invalid (rolling, slipping):
+    1 s of whole contact later the estimate is back within 2 % of the truth."""
+    rng = np.random.default_rng(19)
+    n0, gap, n1 = 400, 100, 200
+    x, xd = sines(n0 + gap + n1, rng)
+    shift = np.r_[[2e-3] * 3, [5e-3] * 3]
+    w = wrench_on_robot(x, xd, TRUE_K, TRUE_D, False, rng)
+    w[n0 + gap:] = wrench_on_robot(x[n0 + gap:] - shift, xd[n0 + gap:], TRUE_K, TRUE_D, False, rng)
+    est = ContactEstimator(EstimatorConfig(), BELIEF_K[:3], BELIEF_D[:3], BELIEF_K[3:], BELIEF_D[3:])
+    for i in range(len(x)):
+        est.update(ContactSignals(x[i], xd[i], w[i]), valid=not n0 <= i < n0 + gap)
+    k, d, _, _ = estimated(est)
+    assert est.invalid == gap
+    np.testing.assert_array_less(np.abs(k / TRUE_K - 1.0), 0.02)
+    np.testing.assert_array_less(np.abs(d / TRUE_D - 1.0), 0.02)
