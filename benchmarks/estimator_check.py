@@ -96,24 +96,29 @@ def signals(tr: Trace, reference: str) -> list[ContactSignals]:
             for Ri, pi, vi, wi, fi, ti in zip(R, p, tr.array("v"), tr.array("w"), tr.array("f"), tr.array("t"))]
 
 
-def estimate(samples: list[ContactSignals], valid: np.ndarray, belief: dict[str, float]) -> tuple[ContactEstimate, ContactEstimator]:
-    """The estimator fed with the valid samples, started from the controller's belief (the YAML's model)."""
+def estimate(samples: list[ContactSignals], valid: np.ndarray, belief: dict[str, float],
+             stops: list[int]) -> list[tuple[ContactEstimate, np.ndarray]]:
+    """The estimator fed with the valid samples, started from the controller's belief (the YAML's
+    model): its estimate and excited-update counts (6, 2) after each of the ``stops`` samples."""
     est = ContactEstimator(EstimatorConfig(), belief["Kfp"], belief["Kfd"], belief["Ktp"], belief["Ktd"])
-    for s, ok in zip(samples, valid):
+    out = []
+    for i, (s, ok) in enumerate(zip(samples, valid)):
         est.update(s, valid=bool(ok))
-    return est.estimate(), est
+        if i + 1 in stops:
+            out.append((est.estimate(), est.axes.updates.copy()))
+    return out
 
 
-def report(name: str, e: ContactEstimate, est: ContactEstimator, tr: Trace) -> None:
+def report(name: str, e: ContactEstimate, updates: np.ndarray, tr: Trace) -> None:
     print(f"  {name}:")
     k, d = np.r_[e.Kfp, e.Ktp], np.r_[e.Kfd, e.Ktd]
     ks, ds = np.r_[e.Kfp_std, e.Ktp_std], np.r_[e.Kfd_std, e.Ktd_std]
-    for label, vals, stds, truth, ready, updates in (("K", k, ks, tr.truth_k, e.stiffness_ready, est.axes.updates[:, 0]),
-                                                     ("D", d, ds, tr.truth_d, e.damping_ready, est.axes.updates[:, 1])):
+    for label, vals, stds, truth, ready, n in (("K", k, ks, tr.truth_k, e.stiffness_ready, updates[:, 0]),
+                                               ("D", d, ds, tr.truth_d, e.damping_ready, updates[:, 1])):
         cells = []
         for i in range(6):
             mark = f"{100 * (vals[i] / truth[i] - 1):+6.1f}%" if ready[i] else "  prior"
-            cells.append(f"{vals[i]:9.4g}±{stds[i]:<8.2g}{mark} n={updates[i]:<4}")
+            cells.append(f"{vals[i]:9.4g}±{stds[i]:<8.2g}{mark} n={n[i]:<4}")
         print(f"    {label} " + " | ".join(cells))
 
 
@@ -128,13 +133,14 @@ def main() -> None:
     belief = {k: float(v) for k, v in yaml.safe_load(CONFIG.read_text())["states"]["Compliant"]["model"].items()}
     print(f"compliant_standing, {times[-1] + ctl.dt:.2f} s{' (fell)' if ctl.sim_fell else ''}, force noise {args.force_noise} N, "
           f"belief {belief}\naxes x, y, z, tilt x, tilt y, yaw; value±std, error to the pad's truth, n = excited updates")
+    push_at = min((p.at for p in ctl.config.perturbations), default=times[-1])
+    stops = [int(np.searchsorted(times, push_at - 1e-9)), len(times)]
     for s, tr in traces.items():
         valid = valid_samples(tr, args.cop_margin, args.min_force)
         print(f"{s}: truth K {tr.truth_k.tolist()}, D {tr.truth_d.tolist()}; {valid.sum()} valid samples of {valid.size}")
         for ref in ("kinematics", "rest", "pad"):
-            e, est = estimate(signals(tr, ref), valid, belief)
-            report(ref, e, est, tr)
-
+            for stop, (e, updates) in zip(stops, estimate(signals(tr, ref), valid, belief, stops)):
+                report(f"{ref}, t = {times[stop - 1] + ctl.dt:.2f} s", e, updates, tr)
 
 if __name__ == "__main__":
     main()

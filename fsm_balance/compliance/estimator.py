@@ -21,20 +21,25 @@ Inputs (:func:`contact_signals`), per sample:
 Where the deflection comes from:
 
 - The robot surface pose and twist come from the kinematics and the base estimate (the
-  observer's q, v through ``ctl.real.frame_pose`` / ``frame_velocity``); the wrench from the F/T
-  sensors. A real robot has both.
+  observer's q, v through ``ctl.real.frame_pose`` / ``frame_velocity``), the wrench from the F/T
+  sensors (``ctl.observation.wrenches``, surface frame, about the surface origin). A real robot
+  has both; the estimator needs nothing else from the simulator.
 - The rest pose does not have to be known: against any fixed reference pose p_0 the model is
   ``y = k (x − x_rest) + d ẋ`` and the constant ``−k x_rest`` (with the preload) is the axis'
-  bias term c. So the surface's pose when the contact was made (AddContact) serves as p_0 on
-  a real robot. In the simulator the pad's rest frame (``SceneInfo.pads[..].rest_position``,
-  ``rest_rotation``) is also available; it gives the same k and d (checked in
-  ``benchmarks/estimator_check.py``). For the tilts, Θ of a frame fixed to the surface at rest
-  and of R_0 differ to first order by a constant as well, so the same holds at small angles.
+  bias term c. So the surface's pose when the contact was made (AddContact) serves as p_0 on a
+  real robot. In the simulator the pad's rest frame (``SceneInfo.pads[..].rest_position``,
+  ``rest_rotation``: the pad's top-face centre, where its 3 slide + 3 hinge joints act) is also
+  available and gives the same k and d. For the tilts, Θ against R_0 and against the rest
+  orientation differ by a constant to first order, so the same holds at small angles.
+- Measured this way, k and d are those of everything between the surface and the world: in
+  MuJoCo the pad in series with the soft sole–pad contact (a slightly softer normal axis, and
+  tangential creep of the sole on the pad). ``benchmarks/estimator_check.py`` compares them
+  with the pad's own joint deflection and spring wrench, on which the estimator is exact.
 - What the model cannot absorb is a contact that is not whole: a sole rolling on its edge
   (CoP at the border) deflects the surface without deflecting the environment, and may land
-  back elsewhere (it slipped 2.5 mm on the pad in the first push of compliant_standing). Such
-  samples must be flagged ``valid=False`` by the caller (:meth:`ContactEstimator.update`); the
-  preload, which holds the rest pose, is re-learnt when the contact is whole again.
+  back elsewhere on the pad. Such samples must be flagged ``valid=False`` by the caller
+  (:meth:`ContactEstimator.update`); the preload, which holds the rest pose, is re-learnt when
+  the contact is whole again.
 """
 
 from __future__ import annotations
