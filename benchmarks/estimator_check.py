@@ -59,11 +59,11 @@ class Trace:
 def record(duration: float, force_noise: float) -> tuple[np.ndarray, dict[str, Trace], Controller]:
     """Tick the scenario for ``duration`` [s]; the observation of each tick and the pads at that instant."""
     ctl = Controller(load_scenario(CONFIG, []), observer=GroundTruthObserver(force_noise=force_noise))
-    pads = {p.under: (name, p) for name, p in ctl.sim.info.pads.items() if p.under is not None}
-    traces = {c.robot_surface: Trace(c.robot_surface, pads[c.robot_surface][1].rest_rotation, pads[c.robot_surface][1].rest_position,
-                                     pads[c.robot_surface][1].stiffness, pads[c.robot_surface][1].damping,
-                                     ctl.module.surfaces[c.robot_surface].half_extents)
-              for c in ctl.contacts.values()}
+    pad_of = {p.under: name for name, p in ctl.sim.info.pads.items() if p.under is not None}  # surface -> its floor pad
+    traces = {}
+    for c in ctl.contacts.values():
+        s, pad = c.robot_surface, ctl.sim.info.pads[pad_of[c.robot_surface]]
+        traces[s] = Trace(s, pad.rest_rotation, pad.rest_position, pad.stiffness, pad.damping, ctl.module.surfaces[s].half_extents)
     times = []
     while ctl.time < duration - 1e-9 and not ctl.sim_fell:
         pad_states = ctl.sim.pad_states()  # the physics state the tick observes
@@ -73,7 +73,7 @@ def record(duration: float, force_noise: float) -> tuple[np.ndarray, dict[str, T
             R, p = ctl.real.frame_pose(s)
             v, w = ctl.real.frame_velocity(s)
             f, t = ctl.observation.wrenches[s]
-            ps = pad_states[pads[s][0]]
+            ps = pad_states[pad_of[s]]
             for key, val in (("R", R), ("p", p), ("v", v), ("w", w), ("f", f), ("t", t),
                              ("pad_x", np.r_[ps.displacement, ps.rotation]), ("pad_v", ps.velocity), ("pad_w", ps.wrench)):
                 tr.rows[key].append(np.asarray(val, float))
@@ -141,6 +141,7 @@ def main() -> None:
         for ref in ("kinematics", "rest", "pad"):
             for stop, (e, updates) in zip(stops, estimate(signals(tr, ref), valid, belief, stops)):
                 report(f"{ref}, t = {times[stop - 1] + ctl.dt:.2f} s", e, updates, tr)
+
 
 if __name__ == "__main__":
     main()
