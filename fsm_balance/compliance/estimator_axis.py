@@ -29,7 +29,10 @@ The information on k with d also unknown is the conditional variance C_xx − C_
 Schur complement: the information matrix along that parameter); likewise for d. Both above
 their thresholds: (k, d, c) update. Otherwise (k, c) if std(x) is above its threshold, else
 (d, c) if std(ẋ) is, else nothing moves (at rest, P and σ² are kept: no covariance wind-up).
-After each update θ is projected on the physical box k ∈ [k_min, k_max], d ∈ [0, d_max].
+The estimate handed out is θ clipped to the physical box k ∈ [k_min, k_max], d ∈ [0, d_max]; the
+filter's own θ is not, so that a transient excursion (a noisy first sample, a wrong held
+value) stays consistent with P and is corrected by the next samples. Clipping θ inside the
+filter instead leaves it inconsistent with P, and with noise the filter can then diverge.
 
 The axes are independent; :class:`AxesEstimator` runs n of them as arrays (one contact: n = 6),
 so one sample costs a few dozen small numpy operations whatever n. An axis whose subset is
@@ -55,7 +58,7 @@ _TINY = 1e-300  # guards the Schur complements against 0 / 0
 class ParameterEstimate:
     """One estimated parameter: the value handed out, its confidence, how much data it rests on."""
 
-    value: float  # [SI] the estimate once ready, the prior before
+    value: float  # [SI] the estimate (clipped to the config's bounds) once ready, the prior before
     std: float  # [SI] standard deviation of the value (σ √P_jj once ready, the prior's std before)
     updates: int  # excited samples that updated it
     ready: bool  # updates >= the config's min_samples
@@ -182,16 +185,15 @@ class AxesEstimator:
         IKH = np.eye(3) - gain[:, :, None] * phi[:, None, :]
         P = IKH @ P @ IKH.transpose(0, 2, 1) + gain[:, :, None] * gain[:, None, :]  # Joseph form: exact for any gain
         self.P = 0.5 * (P + P.transpose(0, 2, 1))
-        self.theta[:, K] = np.clip(self.theta[:, K], self.k_min, self.k_max)
-        self.theta[:, D] = np.clip(self.theta[:, D], 0.0, self.d_max)
 
     def parameter(self, axis: int, j: int) -> ParameterEstimate:
         """Parameter ``j`` (K or D) of axis ``axis``: the estimate once ready, the prior before."""
         updates = int(self.updates[axis, j])
         if updates < self.min_samples:
             return ParameterEstimate(float(self.prior[axis, j]), float(self.prior_std[axis, j]), updates, False)
+        lo, hi = (self.k_min[axis], self.k_max[axis]) if j == K else (0.0, self.d_max[axis])
         std = float(np.sqrt(max(self.P[axis, j, j], 0.0) * self.noise_var[axis]))
-        return ParameterEstimate(float(self.theta[axis, j]), std, updates, True)
+        return ParameterEstimate(float(np.clip(self.theta[axis, j], lo, hi)), std, updates, True)
 
     def stiffness(self, axis: int) -> ParameterEstimate:
         return self.parameter(axis, K)

@@ -25,6 +25,7 @@ SINE_AMPLITUDE = np.array([2e-3] * 3 + [10e-3] * 3)  # [m, rad] sum of the sines
 SINE_FREQUENCIES = (0.7, 1.9, 4.3)  # [Hz]
 MASS = np.array([30.0] * 3 + [5.0] * 3)  # [kg, kg.m²] the body each axis carries in the push tests
 PUSH = np.array([25.0] * 3 + [8.0] * 3)  # [N, N.m] 0.1 s pulse on that body
+PUSH_PERIOD = 1.0  # [s] one push ends every second
 
 
 def wrench_on_robot(x: np.ndarray, xd: np.ndarray, k: np.ndarray, d: np.ndarray, noise: bool, rng: np.random.Generator) -> np.ndarray:
@@ -48,7 +49,7 @@ def sines(n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
 
 
 def push(n: int, k: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(n, 6) response of MASS on each axis' spring-damper to a 0.1 s PUSH at 0.5 s (exact ZOH)."""
+    """(n, 6) response of MASS on each axis' spring-damper to 0.1 s PUSHes every PUSH_PERIOD (exact ZOH)."""
     x, xd = np.zeros((n, 6)), np.zeros((n, 6))
     for i in range(6):
         A = np.array([[0.0, 1.0], [-k[i] / MASS[i], -d[i] / MASS[i]]])
@@ -57,7 +58,7 @@ def push(n: int, k: np.ndarray, d: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         s = np.zeros(2)
         for j in range(n):
             x[j, i], xd[j, i] = s
-            s = Phi @ s + Gamma * (PUSH[i] if 0.5 <= j * DT < 0.6 else 0.0)
+            s = Phi @ s + Gamma * (PUSH[i] if (j * DT) % PUSH_PERIOD >= PUSH_PERIOD - 0.1 else 0.0)
     return x + REST_OFFSET, xd
 
 
