@@ -29,7 +29,7 @@ from pathlib import Path
 import numpy as np
 import yaml
 
-from fsm_balance.compliance.estimator import ContactEstimate, ContactEstimator, ContactSignals, contact_signals
+from fsm_balance.compliance.estimator import AXES, ContactEstimate, ContactEstimator, ContactSignals, contact_signals
 from fsm_balance.compliance.estimator_config import EstimatorConfig
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.control.controller import Controller
@@ -38,6 +38,7 @@ from fsm_balance.mechanics import Wrench, cop_margin
 
 ROOT = Path(__file__).resolve().parents[1]
 CONFIG = ROOT / "configs" / "compliant_standing.yaml"
+ROW_KEYS = ("R", "p", "v", "w", "f", "t", "pad_x", "pad_v", "pad_w")  # surface pose, twist, F/T wrench; pad deflection, rate, wrench
 
 
 @dataclass
@@ -50,7 +51,7 @@ class Trace:
     truth_k: np.ndarray  # (6,) pad stiffness per axis [N/m x3, N.m/rad x3]
     truth_d: np.ndarray  # (6,) pad damping per axis
     half_extents: tuple[float, float]  # [m] sole
-    rows: dict[str, list[np.ndarray]] = field(default_factory=lambda: {k: [] for k in ("R", "p", "v", "w", "f", "t", "pad_x", "pad_v", "pad_w")})
+    rows: dict[str, list[np.ndarray]] = field(default_factory=lambda: {k: [] for k in ROW_KEYS})
 
     def array(self, key: str) -> np.ndarray:
         return np.array(self.rows[key])
@@ -132,7 +133,7 @@ def main() -> None:
     times, traces, ctl = record(args.duration, args.force_noise)
     belief = {k: float(v) for k, v in yaml.safe_load(CONFIG.read_text())["states"]["Compliant"]["model"].items()}
     print(f"compliant_standing, {times[-1] + ctl.dt:.2f} s{' (fell)' if ctl.sim_fell else ''}, force noise {args.force_noise} N, "
-          f"belief {belief}\naxes x, y, z, tilt x, tilt y, yaw; value±std, error to the pad's truth, n = excited updates")
+          f"belief {belief}\naxes {', '.join(AXES)}; value±std, error to the pad's truth, n = excited updates")
     push_at = min((p.at for p in ctl.config.perturbations), default=times[-1])
     stops = [int(np.searchsorted(times, push_at - 1e-9)), len(times)]
     for s, tr in traces.items():

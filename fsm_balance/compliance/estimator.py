@@ -49,7 +49,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike
 
-from fsm_balance.compliance.estimator_axis import AxesEstimator, ParameterEstimate
+from fsm_balance.compliance.estimator_axis import AxesEstimator, BoolArray, ParameterEstimate
 from fsm_balance.compliance.estimator_config import EstimatorConfig
 from fsm_balance.compliance.so3 import Array, theta
 
@@ -92,8 +92,8 @@ class ContactEstimate:
     Kfd_std: Array  # (3,) [N.s/m]
     Ktp_std: Array  # (3,) [N.m/rad]
     Ktd_std: Array  # (3,) [N.m.s/rad]
-    stiffness_ready: Array  # (6,) bool per axis (AXES): enough excited samples, else the prior is handed out
-    damping_ready: Array  # (6,) bool per axis
+    stiffness_ready: BoolArray  # (6,) per axis (AXES): enough excited samples, else the prior is handed out
+    damping_ready: BoolArray  # (6,) per axis
 
     def as_dict(self) -> dict[str, list[float]]:
         """``{Kfp, Kfd, Ktp, Ktd}`` as lists (the run summary's ``extra.balance.estimates`` entry)."""
@@ -119,7 +119,7 @@ class ContactEstimator:
         """Start the normal axis from a first estimate (:func:`first_estimate_from_approach`)."""
         self.axes.set_stiffness(2, estimate.value, estimate.std)
 
-    def update(self, signals: ContactSignals, *, valid: bool = True) -> Array:
+    def update(self, signals: ContactSignals, *, valid: bool = True) -> BoolArray:
         """One sample; ``valid=False`` (partial contact, no load) skips it, and the next valid sample
         restarts the preload (:meth:`AxesEstimator.restart_contact`): the surface may have slipped.
 

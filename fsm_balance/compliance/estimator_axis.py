@@ -45,12 +45,13 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
-from numpy.typing import ArrayLike
+from numpy.typing import ArrayLike, NDArray
 
 from fsm_balance.compliance.estimator_config import AxisConfig
 from fsm_balance.compliance.so3 import Array
 
 K, D, C = 0, 1, 2  # parameter indices in θ
+BoolArray = NDArray[np.bool_]
 _TINY = 1e-300  # guards the Schur complements against 0 / 0
 
 
@@ -102,7 +103,9 @@ class AxesEstimator:
         n = len(configs)
         self.forgetting = forgetting_factor
         self.min_samples = min_samples
-        self.k_min, self.k_max, self.d_max = (np.array([getattr(c, a) for c in configs]) for a in ("stiffness_min", "stiffness_max", "damping_max"))
+        self.k_min = np.array([c.stiffness_min for c in configs])  # [N/m | N.m/rad]
+        self.k_max = np.array([c.stiffness_max for c in configs])
+        self.d_max = np.array([c.damping_max for c in configs])  # [N.s/m | N.m.s/rad]
         self.thr_x2 = np.array([c.deflection_threshold for c in configs]) ** 2  # [m² | rad²]
         self.thr_v2 = np.array([c.rate_threshold for c in configs]) ** 2  # [(m/s)² | (rad/s)²]
         self.theta = np.zeros((n, 3))
@@ -138,7 +141,7 @@ class AxesEstimator:
         self.P[:, :, C] = 0.0
         self.P[:, C, C] = self.bias_var / self.noise_var
 
-    def excited(self) -> Array:
+    def excited(self) -> BoolArray:
         """(n, 3) bool: the parameters the current window excites, per axis (k, d, c)."""
         var_x, var_v, cov = self.window.moments()
         x_on, v_on = var_x > self.thr_x2, var_v > self.thr_v2
@@ -148,7 +151,7 @@ class AxesEstimator:
         d_only = ~both & ~x_on & v_on
         return np.stack([both | k_only, both | d_only, both | k_only | d_only], axis=1)
 
-    def update(self, deflection: ArrayLike, rate: ArrayLike, wrench: ArrayLike) -> Array:
+    def update(self, deflection: ArrayLike, rate: ArrayLike, wrench: ArrayLike) -> BoolArray:
         """One sample per axis: x [m | rad], ẋ [m/s | rad/s], y [N | N.m] on the environment.
 
         Returns the (n, 3) mask of the parameters it updated (all False for a skipped sample).
@@ -171,7 +174,7 @@ class AxesEstimator:
             self.updates += mask[:, :2]
         return mask
 
-    def _step(self, mask: Array, phi: Array, y: Array) -> None:
+    def _step(self, mask: BoolArray, phi: Array, y: Array) -> None:
         forget = np.where(mask, 1.0 / np.sqrt(self.forgetting), 1.0)
         P = self.P * forget[:, :, None] * forget[:, None, :]  # forgetting on the updated parameters only
         residual = y - np.einsum("ij,ij->i", phi, self.theta)

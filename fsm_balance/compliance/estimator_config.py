@@ -35,7 +35,8 @@ class AxisConfig:
     bias_std: float  # [N | N.m] prior std of the preload term (absorbs the unknown rest pose)
 
     def __post_init__(self) -> None:
-        _require(0.0 < self.stiffness_min < self.stiffness_max, f"need 0 < stiffness_min < stiffness_max, got {self.stiffness_min}, {self.stiffness_max}")
+        _require(0.0 < self.stiffness_min < self.stiffness_max,
+                 f"need 0 < stiffness_min < stiffness_max, got {self.stiffness_min}, {self.stiffness_max}")
         _require(self.damping_max > 0.0, f"damping_max must be > 0, got {self.damping_max}")
         for name in ("deflection_threshold", "rate_threshold", "noise_std", "bias_std"):
             _require(getattr(self, name) > 0.0, f"{name} must be > 0, got {getattr(self, name)}")
