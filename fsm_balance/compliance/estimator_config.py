@@ -23,7 +23,8 @@ class AxisConfig:
     The excitation thresholds are standard deviations of the regressor over the excitation
     window: they must sit above the noise of the deflection measurement (joint encoders and
     the base estimate), otherwise the estimator fits that noise. The defaults are a few times
-    what a humanoid's kinematics resolve at the sole (~0.05 mm, ~0.5 mrad).
+    what a humanoid's kinematics resolve at the sole (~0.05 mm, ~0.5 mrad); the rate thresholds
+    are the deflection thresholds times 10 rad/s (a 1.6 Hz sway, below the pads' resonances).
     """
 
     stiffness_min: float  # [N/m | N.m/rad] > 0: the smallest stiffness handed out
