@@ -21,8 +21,11 @@ contact surface) put into the law itself, as a small dense QP on the command, so
 Why a projection and not a condensed MPC: its QP has nu variables whatever the horizon (12 for
 two contacts, against N·nu for an MPC), everything but one matrix–vector product is built once
 per linearisation, and a tick whose LQR command already satisfies (C.2) skips the QP and returns
-u_lqr exactly. The rows are soft (DAQP's soft constraints: least-squares slack only when (C.2) is
-infeasible), so the law always returns a command.
+u_lqr exactly. The rows are hard; when (C.2) is infeasible (a state already committed to leave the
+set) the QP is solved again with a least-squares slack on every row, so the law always returns a
+command, and the least violating one. (For the cone rows alone (C.2) is feasible at any state — a
+held downward push raises every predicted f_z, and the cone widens with f_z — so that path is a
+numerical safety net.)
 """
 
 from __future__ import annotations
@@ -45,8 +48,8 @@ from fsm_balance.errors import ModelError
 from fsm_balance.mechanics import wrench_cone
 
 Status = Literal["inactive", "optimal", "softened", "failed"]
-_SOFT = 8  # DAQP sense flag: the row may be violated, with a least-squares slack, if infeasible
 _NO_LOWER = -1e30  # DAQP's "no lower bound"
+_INFEASIBLE = -1  # DAQP's exit flag for an infeasible problem
 
 
 @dataclass(frozen=True)
@@ -68,9 +71,9 @@ class ContactLimits:
 class ConstrainedConfig:
     """Horizon of the predicted wrenches and of the projection's cost."""
 
-    horizon: tuple[float, ...] = (0.005, 0.02, 0.05)  # [s] points τ_k where (C.2) is imposed
+    horizon: tuple[float, ...] = (0.02, 0.05, 0.1)  # [s] points τ_k where (C.2) is imposed
     cost_horizon: float | None = None  # [s] T of H; None: the last horizon point
-    softness: float = 1e-6  # DAQP's rho_soft: slack s costs ‖s‖²/softness when (C.2) is infeasible
+    softness: float = 1e-6  # when (C.2) is infeasible, slack s [N, N m] costs ‖s‖²/(2 softness)
 
     def __post_init__(self) -> None:
         if not self.horizon or any(not (np.isfinite(t) and t > 0.0) for t in self.horizon):
@@ -158,10 +161,6 @@ class ConstrainedLqr:
         P = P * np.eye(model.nu) if P.ndim == 0 else np.diag(P) if P.ndim == 1 else P
         H = P + scale * Gam_y.T @ solution.X @ Gam_y
         self.H = 0.5 * (H + H.T)  # (nu, nu), eq. C.1
-        m = self.rows.h.size
-        self._sense = np.full(m, _SOFT, dtype=np.intc)
-        self._lower = np.full(m, _NO_LOWER)
-        self._zero = np.zeros(model.nu)
 
     def wrench_now(self, x: Array) -> Array:
         """The model's surface-frame wrenches now, w* + L x^Δ (6n,)."""
@@ -174,19 +173,8 @@ class ConstrainedLqr:
         return Constraint(self.rows.Gu, self.rows.h - self.rows.Gw @ w - self.rows.Gx @ x)
 
     def command(self, x: ArrayLike, u_lqr: ArrayLike, wrench_now: ArrayLike | None = None) -> ConstrainedCommand:
-        """The solution of C.1–C.2: u_lqr itself when it already satisfies every row."""
-        u_lqr = np.asarray(u_lqr, dtype=float)
-        c = self.constraint(x, wrench_now)
-        slack = c.h - c.G @ u_lqr  # rows on δu = u − u_lqr: G δu ≤ slack
-        if (slack >= 0.0).all():
-            return ConstrainedCommand(u_lqr.copy(), "inactive", 0.0)
-        du, _, exitflag, _ = daqp.solve(self.H, self._zero, c.G, slack, self._lower, self._sense,
-                                            rho_soft=self.config.softness)
-        if exitflag not in (1, 2):
-            return ConstrainedCommand(u_lqr.copy(), "failed", float(-slack.min()))
-        u = u_lqr + du
-        violation = max(0.0, float((c.G @ u - c.h).max()))
-        return ConstrainedCommand(u, "optimal" if exitflag == 1 else "softened", violation)
+        """The solution of C.1–C.2 at x^Δ: u_lqr itself when it already satisfies every row."""
+        return project(self.H, self.constraint(x, wrench_now), u_lqr, self.config.softness)
 
     def predict(self, x: ArrayLike, u: ArrayLike, wrench_now: ArrayLike | None = None) -> Array:
         """Predicted surface-frame wrenches (k, n, 6) at the horizon points under u held."""
@@ -194,3 +182,37 @@ class ConstrainedLqr:
         w = self.wrench_now(x) if wrench_now is None else np.asarray(wrench_now, dtype=float).reshape(-1)
         dx = np.einsum("kij,j->ki", self._Phi, x) - x + np.einsum("kij,j->ki", self._Gam, np.asarray(u, float))
         return (w + dx @ self.L.T).reshape(len(self.config.horizon), self.model.n_contacts, 6)
+
+
+def project(H: Array, c: Constraint, u_lqr: ArrayLike, softness: float = 1e-6) -> ConstrainedCommand:
+    """argmin (u − u_lqr)ᵀ H (u − u_lqr) s.t. c.G u ≤ c.h (eq. C.1), in δu = u − u_lqr.
+
+    u_lqr is returned unchanged when it satisfies every row; an infeasible set is solved again
+    with soft rows (:func:`_least_violation`).
+    """
+    u_lqr = np.asarray(u_lqr, dtype=float)
+    slack = c.h - c.G @ u_lqr  # rows on δu: G δu ≤ slack
+    if (slack >= 0.0).all():
+        return ConstrainedCommand(u_lqr.copy(), "inactive", 0.0)
+    m, n = slack.size, u_lqr.size
+    lower = np.full(m, _NO_LOWER)
+    du, _, exitflag, _ = daqp.solve(H, np.zeros(n), c.G, slack, lower, np.zeros(m, dtype=np.intc))
+    status: Status = "optimal"
+    if exitflag == _INFEASIBLE:
+        du, exitflag = _least_violation(H, c.G, slack, softness)
+        status = "softened"
+    if exitflag != 1:
+        return ConstrainedCommand(u_lqr.copy(), "failed", float(-slack.min()))
+    u = u_lqr + du
+    return ConstrainedCommand(u, status, max(0.0, float((c.G @ u - c.h).max())))
+
+
+def _least_violation(H: Array, G: Array, b: Array, softness: float) -> tuple[Array, int]:
+    """min ½ δᵀHδ + ‖s‖²/(2 softness) s.t. G δ − s ≤ b: the soft form of C.1 (always feasible)."""
+    m, n = G.shape
+    H_aug = np.zeros((n + m, n + m))
+    H_aug[:n, :n] = H
+    H_aug[n:, n:] = np.eye(m) / softness
+    A_aug = np.hstack([G, -np.eye(m)])
+    z, _, exitflag, _ = daqp.solve(H_aug, np.zeros(n + m), A_aug, b, np.full(m, _NO_LOWER), np.zeros(m, dtype=np.intc))
+    return z[:n], exitflag

@@ -24,12 +24,17 @@ Law = Callable[[Array, Array], Array]  # (x^Δ, surface-frame wrenches (n,6)) ->
 
 @dataclass(frozen=True)
 class TwoFeet:
-    """A JVRC-1-like biped standing on two compliant soles (SPEC §2), soles flat, z up."""
+    """JVRC-1 standing on two compliant soles (SPEC §2), soles flat, z up.
 
-    mass: float = 60.0  # [kg]
-    inertia: tuple[float, float, float] = (7.0, 6.0, 1.5)  # body, about the CoM [kg m^2]
-    com_height: float = 0.8  # CoM above the soles [m]
-    foot_y: float = 0.095  # sole centre's lateral offset from the CoM [m]
+    Geometry as measured in ``compliant_standing`` (benchmarks/README.md, "Physical bound"): mass,
+    CoM height above the soles, feet at y = ±0.107 m, centroidal roll and pitch inertia (the yaw
+    inertia is a guess: it barely matters here). Gains: that scenario's controller belief.
+    """
+
+    mass: float = 62.4  # [kg]
+    inertia: tuple[float, float, float] = (11.9, 10.3, 2.0)  # body, about the CoM [kg m^2]
+    com_height: float = 0.861  # CoM above the soles [m]
+    foot_y: float = 0.107  # sole centre's lateral offset from the CoM [m]
     gains: tuple[float, float, float, float] = (2.5e4, 300.0, 500.0, 1.0)  # Kfp Kfd Ktp Ktd
 
     def model(self) -> ReducedModel:
