@@ -10,10 +10,10 @@ contact surface) put into the law itself, as a small dense QP on the command, so
 - w ≈ w* + L x^Δ: the surface-frame wrench of the reduced model (``constrained_wrench.py``, W.2),
   w_now its value now (the model's, w* + L x^Δ, unless a measured one is given);
 - Φ, Γ: the linear model's response to u held over τ_k (``constrained_predict.py``, P.1);
-- H = P + (s/T) Γ_y(T)ᵀ X Γ_y(T), Γ_y = N Γ (SPEC §5), s = 1 (continuous) or dt (discrete): the
-  curvature of the LQR cost of holding a deviation δu = u − u_lqr over T — input cost plus the
-  change of the Riccati value function V = yᵀXy at T, per unit of time (per step in the discrete
-  form). The linear term vanishes because u_lqr minimises the HJB Hamiltonian (continuous) or is
+- H = P + Γ_y(T)ᵀ X Γ_y(T) / T (``cost_hessian``), Γ_y the response of y = N x^Δ (SPEC §5) to a
+  held input: the curvature of the LQR cost of holding a deviation δu = u − u_lqr over T — input
+  cost plus the change of the Riccati value function V = yᵀXy at T, per unit of time (per step in
+  the discrete form). The linear term vanishes because u_lqr minimises the HJB Hamiltonian (continuous) or is
   the exact minimiser of the Bellman Q-function P + B_dᵀXB_d (discrete, T = dt: eq. 5.13). So a
   saturating contact's lost effort moves to the inputs the value function finds cheapest — the
   other contacts' normal forces, the base — not just off that contact.
@@ -137,12 +137,10 @@ class ConstrainedLqr:
     ) -> None:
         if len(limits) != model.n_contacts:
             raise ModelError(f"one ContactLimits per contact ({model.n_contacts}), got {len(limits)}")
-        if form == "discrete" and (dt is None or not dt > 0.0):
-            raise ModelError(f"the discrete form needs a positive dt [s], got {dt}")
         self.model = model
         self.config = config
         A, B = (tradeoff.A, tradeoff.B) if tradeoff is not None else model.linearize()
-        N = tradeoff.N if tradeoff is not None else np.eye(model.nx)
+        A_y, B_y = (tradeoff.A_y, tradeoff.B_y) if tradeoff is not None else (A, B)
         self.w_ref, self.L = sole_wrench_map(model)
         Phi, Gam = held_responses(A, B, config.horizon)
         G, h = _cone_block(limits)
@@ -155,12 +153,7 @@ class ConstrainedLqr:
         )
         self._Phi, self._Gam = Phi, Gam
         T = config.cost_horizon or config.horizon[-1]
-        Gam_y = N @ held_response(A, B, T)[1]
-        scale = (dt if form == "discrete" else 1.0) / T
-        P = np.asarray(P, dtype=float)
-        P = P * np.eye(model.nu) if P.ndim == 0 else np.diag(P) if P.ndim == 1 else P
-        H = P + scale * Gam_y.T @ solution.X @ Gam_y
-        self.H = 0.5 * (H + H.T)  # (nu, nu), eq. C.1
+        self.H = cost_hessian(A_y, B_y, solution.X, P, T, form, dt)  # (nu, nu), eq. C.1
 
     def wrench_now(self, x: Array) -> Array:
         """The model's surface-frame wrenches now, w* + L x^Δ (6n,)."""
@@ -182,6 +175,32 @@ class ConstrainedLqr:
         w = self.wrench_now(x) if wrench_now is None else np.asarray(wrench_now, dtype=float).reshape(-1)
         dx = np.einsum("kij,j->ki", self._Phi, x) - x + np.einsum("kij,j->ki", self._Gam, np.asarray(u, float))
         return (w + dx @ self.L.T).reshape(len(self.config.horizon), self.model.n_contacts, 6)
+
+
+def cost_hessian(A_y: Array, B_y: Array, X: Array, P: ArrayLike, T: float, form: Form = "continuous",
+                 dt: float | None = None) -> Array:  # fmt: skip
+    """H of eq. C.1: P + Γ_y(T)ᵀ X Γ_y(T) / T (continuous), or per step of the discrete LQR's own model.
+
+    Continuous: Γ_y = ∫₀^T e^{A_y s} ds B_y (eq. P.1). Discrete (A_d = I + A_y dt, B_d = B_y dt,
+    eq. 5.9–5.10): Γ_d = Σ_{j<k} A_dʲ B_d over k = round(T/dt) ≥ 1 steps, H = P + Γ_dᵀ X Γ_d / k, so
+    T = dt gives the Bellman Q-function's Hessian P + B_dᵀ X B_d (eq. 5.13) exactly.
+    """
+    nu = B_y.shape[1]
+    P = np.asarray(P, dtype=float)
+    P = P * np.eye(nu) if P.ndim == 0 else np.diag(P) if P.ndim == 1 else P
+    if form == "discrete":
+        if dt is None or not dt > 0.0:
+            raise ModelError(f"the discrete form needs a positive dt [s], got {dt}")
+        steps = max(1, int(round(T / dt)))
+        A_d, B_d = np.eye(A_y.shape[0]) + A_y * dt, B_y * dt
+        Gam, term = np.zeros_like(B_d), B_d
+        for _ in range(steps):
+            Gam, term = Gam + term, A_d @ term
+        H = P + Gam.T @ X @ Gam / steps
+    else:
+        Gam = held_response(A_y, B_y, T)[1]
+        H = P + Gam.T @ X @ Gam / T
+    return 0.5 * (H + H.T)
 
 
 def project(H: Array, c: Constraint, u_lqr: ArrayLike, softness: float = 1e-6) -> ConstrainedCommand:

@@ -79,7 +79,7 @@ class Trajectory:
 
 
 def simulate(plant: ReducedModel, law: Law, push: Push, *, duration: float = 1.5,
-             control_dt: float = 0.005, substeps: int = 5) -> Trajectory:  # fmt: skip
+             control_dt: float = 0.005, substeps: int = 2) -> Trajectory:  # fmt: skip
     """RK4 of ``plant`` from its reference under ``law`` sampled every ``control_dt`` [s]."""
     h = control_dt / substeps
     ticks = int(round(duration / control_dt))

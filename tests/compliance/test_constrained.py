@@ -14,6 +14,7 @@ from fsm_balance.compliance.constrained import (
     ConstrainedLqr,
     Constraint,
     ContactLimits,
+    cost_hessian,
     project,
 )
 from fsm_balance.compliance.constrained_predict import held_response
@@ -26,6 +27,7 @@ LIMITS = ContactLimits(friction=0.7, half_extents=HALF, min_force=10.0)
 Q_COM = (1e6, 3e4, 300.0, 3000.0)  # compliant_standing.yaml's Q
 Q_C = (2.7e7, 3.3e4, 1.1e4, 1.5e4)
 P_INPUT = 0.7
+DURATION = 1.0  # [s] of closed loop after the push starts at 0.05 s
 ROW_TOL = 1e-5  # [N or N m]: DAQP's primal tolerance (1e-6) on rows of order one
 
 
@@ -142,10 +144,36 @@ def test_infeasible_rows_are_softened_not_refused(design: tuple) -> None:
     assert cmd.u[1] - 0.2 <= 1e-6 * law.H[1, 1] * (u_lqr[1] - 0.2)
 
 
+def test_discrete_cost_is_the_bellman_q_function_hessian(feet: ReducedModel) -> None:
+    """T = dt: H = P + B_dᵀ X B_d (eq. 5.13), whose minimiser without rows is the discrete LQR."""
+    tr = TradeOff(feet)
+    P = input_weights(P_INPUT, 2)
+    dt = 0.005
+    sol = lqr_solve(tr.A_y, tr.B_y, tr.Q_y(state_weights(Q_COM, [Q_C] * 2)), P, "discrete", dt)
+    B_d = tr.B_y * dt
+    H = cost_hessian(tr.A_y, tr.B_y, sol.X, P, dt, "discrete", dt)
+    np.testing.assert_allclose(H, P + B_d.T @ sol.X @ B_d, rtol=1e-12, atol=1e-12 * np.abs(H).max())
+
+
+def test_continuous_cost_tends_to_p_plus_t_btxb(feet: ReducedModel, design: tuple) -> None:
+    """Γ(T) = B T + O(T²): H − P = T BᵀXB to first order in T."""
+    tr = TradeOff(feet)
+    P = input_weights(P_INPUT, 2)
+    sol = lqr_solve(tr.A_y, tr.B_y, tr.Q_y(state_weights(Q_COM, [Q_C] * 2)), P)
+    T = 1e-5
+    first_order = T * tr.B_y.T @ sol.X @ tr.B_y
+    excess = cost_hessian(tr.A_y, tr.B_y, sol.X, P, T) - P
+    assert np.abs(excess - first_order).max() <= 1e-3 * np.abs(first_order).max()
+    _, law = design
+    assert np.linalg.eigvalsh(law.H).min() >= np.diag(P).min() * (1.0 - 1e-12)  # H ⪰ P ≻ 0
+
+
 def test_bad_configuration_is_an_error(feet: ReducedModel, design: tuple) -> None:
     _, law = design
     with pytest.raises(ModelError, match="horizon"):
         ConstrainedConfig(horizon=(0.01, -0.02))
+    with pytest.raises(ModelError, match="positive dt"):
+        cost_hessian(law.H, law.H, law.H, 1.0, 0.01, "discrete")
     with pytest.raises(ModelError, match="one ContactLimits per contact"):
         ConstrainedLqr(feet, lqr_solve(*feet.linearize(), np.eye(feet.nx), 1.0), 1.0, [LIMITS])
 
@@ -165,14 +193,14 @@ def _excursion(run: Trajectory) -> float:
 def sagittal(feet: ReducedModel, design: tuple) -> tuple[Trajectory, Trajectory]:
     plain, constrained = _law_pair(design)
     push = Push((180.0, 0.0, 0.0))
-    return simulate(feet, plain, push, duration=1.0), simulate(feet, constrained, push, duration=1.0)
+    return simulate(feet, plain, push, duration=DURATION), simulate(feet, constrained, push, duration=DURATION)
 
 
 @pytest.fixture(scope="module")
 def lateral(feet: ReducedModel, design: tuple) -> tuple[Trajectory, Trajectory]:
     plain, constrained = _law_pair(design)
     push = Push((0.0, 160.0, 0.0))
-    return simulate(feet, plain, push, duration=1.0), simulate(feet, constrained, push, duration=1.0)
+    return simulate(feet, plain, push, duration=DURATION), simulate(feet, constrained, push, duration=DURATION)
 
 
 def test_sagittal_push_keeps_the_cop_nearer_the_sole(sagittal: tuple[Trajectory, Trajectory]) -> None:
