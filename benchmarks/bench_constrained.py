@@ -32,7 +32,7 @@ import time  # noqa: E402
 import numpy as np  # noqa: E402
 
 from fsm_balance.compliance import TradeOff, input_weights, lqr_solve, state_weights  # noqa: E402
-from fsm_balance.compliance.constrained import ConstrainedLqr, ContactLimits, project  # noqa: E402
+from fsm_balance.compliance.constrained import ConstrainedConfig, ConstrainedLqr, ContactLimits, project  # noqa: E402
 from fsm_balance.compliance.constrained_sim import Push, Trajectory, TwoFeet, simulate  # noqa: E402
 
 HALF = (0.126, 0.05)  # JVRC-1 sole half extents [m]
@@ -79,8 +79,8 @@ def _row(name: str, run: Trajectory) -> str:
     fz = run.wrench[..., 2]
     com = np.abs(run.x[:, 0:3]).max(axis=0)
     peak = 1e3 * np.abs(cop).max(axis=0)  # (n, 2) per foot [mm]
-    feet = " ".join(f"{x:5.1f}/{y:5.1f}" for x, y in peak)
-    return (f"{name:12s} CoP beyond edge {1e3 * beyond:+7.1f} mm | |CoP| peak x/y L {feet.replace(' ', ' R ', 1)} mm"
+    feet = " ".join(f"{side} {x:.1f}/{y:.1f}" for side, (x, y) in zip("LR", peak))
+    return (f"{name:12s} CoP beyond edge {1e3 * beyond:+7.1f} mm | |CoP| peak x/y {feet} mm"
             f" | CoM peak x/y/z "
             f"{1e3 * com[0]:5.1f} / {1e3 * com[1]:5.1f} / {1e3 * com[2]:5.1f} mm | f_z min {fz.min():6.1f} "
             f"max {fz.max():6.1f} N | split max {np.abs(fz[:, 0] - fz[:, 1]).max():6.1f} N")  # fmt: skip
@@ -91,19 +91,20 @@ def main() -> None:
     tr = TradeOff(model)
     sol = lqr_solve(tr.A_y, tr.B_y, tr.Q_y(Q), P)
     law = ConstrainedLqr(model, sol, P, [LIMITS] * 2, tr)
+    near_p = ConstrainedLqr(model, sol, P, [LIMITS] * 2, tr, config=ConstrainedConfig(cost_horizon=0.005))
     K = sol.K
+    laws = {"plain": lambda x, _w: -K @ x, "constrained": lambda x, _w: law.command(x, -K @ x).u,
+            "H ~ P": lambda x, _w: near_p.command(x, -K @ x).u}  # fmt: skip
+    print("measurement: nonlinear two-foot reduced model, JVRC-1 geometry, 0.1 s pushes at the CoM, 1.5 s;")
+    print("'H ~ P' is the constrained law with T = 5 ms in H (little of the value function's coupling)")
     runs = {}
     for name, force in PUSHES.items():
-        push = Push(force)
-        runs[name] = (simulate(model, lambda x, _w: -K @ x, push),
-                      simulate(model, lambda x, _w: law.command(x, -K @ x).u, push))  # fmt: skip
-    print("measurement: nonlinear two-foot reduced model, JVRC-1 geometry, 0.1 s pushes at the CoM, 1.5 s")
-    for name, (plain, constrained) in runs.items():
         print(name)
-        print("  " + _row("plain", plain))
-        print("  " + _row("constrained", constrained))
+        for label, fn in laws.items():
+            runs[name, label] = simulate(model, fn, Push(force))
+            print("  " + _row(label, runs[name, label]))
     print("timing: states of the constrained +x 180 N run")
-    timing(model, tr, sol, law, runs["+x 180 N"][1].x)
+    timing(model, tr, sol, law, runs["+x 180 N", "constrained"].x)
 
 
 if __name__ == "__main__":

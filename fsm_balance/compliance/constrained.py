@@ -12,11 +12,15 @@ contact surface) put into the law itself, as a small dense QP on the command, so
 - Φ, Γ: the linear model's response to u held over τ_k (``constrained_predict.py``, P.1);
 - H = P + Γ_y(T)ᵀ X Γ_y(T) / T (``cost_hessian``), Γ_y the response of y = N x^Δ (SPEC §5) to a
   held input: the curvature of the LQR cost of holding a deviation δu = u − u_lqr over T — input
-  cost plus the change of the Riccati value function V = yᵀXy at T, per unit of time (per step in
-  the discrete form). The linear term vanishes because u_lqr minimises the HJB Hamiltonian (continuous) or is
-  the exact minimiser of the Bellman Q-function P + B_dᵀXB_d (discrete, T = dt: eq. 5.13). So a
-  saturating contact's lost effort moves to the inputs the value function finds cheapest — the
-  other contacts' normal forces, the base — not just off that contact.
+  cost plus the change of the Riccati value function V = yᵀXy at T — per unit of time (per step
+  in the discrete form). Anchoring at u_lqr drops only the linear term, which is O(T²) because
+  u_lqr minimises the HJB Hamiltonian (P u_lqr = −B_yᵀX y), and is exactly zero in the discrete
+  form at T = dt, where H = P + B_dᵀXB_d is the Bellman Q-function's Hessian (eq. 5.13). So the
+  effort a saturating contact loses moves to the inputs the value function finds cheapest — the
+  other contacts' normal forces, the base — instead of simply vanishing from that contact.
+- τ_k, T: tens of milliseconds (default 20, 50, 100 ms; T the last). A row a few ms ahead is
+  barely controllable by an acceleration (Γ ≈ B τ on the damper, B τ²/2 on the spring); a row
+  much beyond 0.1 s over-commits the held command (the loop is re-solved every tick anyway).
 
 Why a projection and not a condensed MPC: its QP has nu variables whatever the horizon (12 for
 two contacts, against N·nu for an MPC), everything but one matrix–vector product is built once
