@@ -99,7 +99,7 @@ class ConstrainedCommand:
     """The projected command and how it was obtained."""
 
     u: Array  # (nu,) command
-    status: Status  # inactive: u = u_lqr, no QP; softened: (C.2) infeasible, least violation; failed: solver error, u = u_lqr
+    status: Status  # inactive: u_lqr, no QP; softened: (C.2) infeasible; failed: solver error, u_lqr
     violation: float  # largest row violation of u [N or N m]; 0 when every row holds
 
 
