@@ -22,7 +22,8 @@ from fsm_balance.robot.model import RobotModel
 from fsm_balance.robot.module import load_robot_module
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.plugins import load_task_types
-from fsm_balance.solver.qp import QPSolver, SolverConfig
+from fsm_balance.solver.config import SolverConfig
+from fsm_balance.solver.qp import QPSolver
 from fsm_balance.solver.task import build_task
 
 VARIANTS = [("native", "daqp"), ("native", "quadprog"), ("native", "proxqp"), ("native", "osqp"), ("placo", "-")]

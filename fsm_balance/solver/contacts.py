@@ -1,4 +1,4 @@
-"""Contacts of the whole-body QP: kinematic constraint rows and contact-wrench constraints.
+"""Contacts of the whole-body QP: kinematic constraint rows and the parameters of the wrench variable.
 
 A :class:`Contact` puts a robot surface on an environment surface. Its ``dof`` vector is
 mc_rtc's: six entries ordered ``(rx, ry, rz, x, y, z)`` (angular first, sva style) in the
@@ -10,18 +10,16 @@ stabilisation ``−damping · (v, ω) + stiffness · e`` towards the contact pos
 
 In torque mode every contact also carries a wrench variable f = (force, torque), the wrench
 the environment exerts on the robot at the surface origin, in the surface frame (the DESIGN
-contract), constrained by ``f_z ≥ min_force``, an inscribed 4-sided friction pyramid
-``|f_x|, |f_y| ≤ (μ/√2) f_z`` and, optionally, the CoP inside the surface rectangle
-``|τ_x| ≤ (W/2) f_z``, ``|τ_y| ≤ (L/2) f_z``. Forces act even on ``dof`` = 0 axes: a contact
-with dof all zeros has no kinematic constraint but still pushes (compliant contacts whose motion
-is commanded by acceleration tasks, thesis §3.3.2). A contact given a ``measured_wrench`` has no
+contract), constrained by its ``friction``, ``min_force`` and (with ``cop``) its rectangle
+``size`` (:class:`fsm_balance.solver.limits.ContactWrenchLimit`). Forces act even on ``dof`` = 0
+axes: a contact with dof all zeros has no kinematic constraint but still pushes (compliant
+contacts whose motion is commanded by acceleration tasks, thesis §3.3.2). A contact given a ``measured_wrench`` has no
 wrench variable: the measured wrench enters the floating-base equation as a known external
 force (eq. 3.16's F_B from the F/T sensors), which is what a compliant contact really applies.
 """
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
@@ -29,7 +27,6 @@ import numpy as np
 import pinocchio as pin
 from numpy.typing import NDArray
 
-from fsm_balance.config.strict import check, key, non_negative, positive, ref
 from fsm_balance.errors import SolverError
 
 if TYPE_CHECKING:
@@ -40,25 +37,6 @@ Array = NDArray[np.float64]
 
 def _binary_dof(value: tuple[float, ...]) -> str | None:
     return None if all(v in (0.0, 1.0) for v in value) else "entries must be 0 (free) or 1 (constrained)"
-
-
-@dataclass(frozen=True, kw_only=True)
-class ContactConfig:
-    """A contact in YAML (mc_rtc spellings)::
-
-    {r1Surface: LeftFoot, r2Surface: Ground, dof: [1, 1, 1, 1, 1, 1], friction: 0.7}
-    """
-
-    r1_surface: str = field(metadata=key("r1Surface", **ref("surface")))
-    r2_surface: str = field(default="Ground", metadata=key("r2Surface"))
-    dof: tuple[float, float, float, float, float, float] = field(
-        default=(1.0, 1.0, 1.0, 1.0, 1.0, 1.0), metadata=check(_binary_dof)
-    )
-    friction: float = field(default=0.7, metadata=check(positive))
-    min_force: float = field(default=0.0, metadata=check(non_negative))  # [N] minimum normal force
-    cop: bool = True  # CoP-in-surface constraints (torque mode)
-    stiffness: float = field(default=0.0, metadata=check(non_negative))  # [1/s^2] Baumgarte
-    damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] Baumgarte
 
 
 @dataclass
@@ -87,24 +65,6 @@ class Contact:
         self._mask = np.concatenate([d[3:], d[:3]]) > 0.5  # rows (x, y, z, rx, ry, rz)
         self._local_tick: tuple[int, int] = (0, -1)
         self._local_J = np.zeros((6, 0))
-
-    @classmethod
-    def from_config(cls, config: ContactConfig, model: RobotModel, pose: tuple[Array, Array] | None = None) -> Contact:
-        """A contact at ``pose`` (default: where the robot surface is now)."""
-        R, p = model.frame_pose(config.r1_surface) if pose is None else pose
-        return cls(
-            surface=config.r1_surface,
-            env_surface=config.r2_surface,
-            rotation=np.array(R, dtype=float),
-            position=np.array(p, dtype=float),
-            size=model.module.surfaces[config.r1_surface].size,
-            dof=config.dof,
-            friction=config.friction,
-            min_force=config.min_force,
-            cop=config.cop,
-            stiffness=config.stiffness,
-            damping=config.damping,
-        )
 
     @classmethod
     def at_current_pose(cls, model: RobotModel, surface: str, **kwargs: object) -> Contact:
@@ -154,33 +114,3 @@ class Contact:
         target = self.stabilization(model) - model.frame_jdot_v(self.surface)
         b = np.concatenate([Rt @ target[:3], Rt @ target[3:]])
         return self.local_jacobian(model)[self._mask], b[self._mask]
-
-    def wrench_inequalities(self) -> tuple[Array, Array]:
-        """(G, h) with G f ≤ h on the surface-frame wrench f = (force, torque) [N, N.m]."""
-        mu = self.friction / math.sqrt(2.0)  # inscribed pyramid: its edges lie on the friction cone
-        rows = [
-            [0.0, 0.0, -1.0, 0.0, 0.0, 0.0],  # f_z >= min_force
-            [1.0, 0.0, -mu, 0.0, 0.0, 0.0],
-            [-1.0, 0.0, -mu, 0.0, 0.0, 0.0],
-            [0.0, 1.0, -mu, 0.0, 0.0, 0.0],
-            [0.0, -1.0, -mu, 0.0, 0.0, 0.0],
-        ]
-        if self.cop:
-            half_l, half_w = 0.5 * self.size[0], 0.5 * self.size[1]
-            if half_l <= 0.0 or half_w <= 0.0:
-                raise SolverError(f"contact '{self.surface}': CoP constraints need a positive size, got {self.size}")
-            rows += [
-                [0.0, 0.0, -half_w, 1.0, 0.0, 0.0],  # τ_x <= (W/2) f_z
-                [0.0, 0.0, -half_w, -1.0, 0.0, 0.0],
-                [0.0, 0.0, -half_l, 0.0, 1.0, 0.0],  # τ_y <= (L/2) f_z
-                [0.0, 0.0, -half_l, 0.0, -1.0, 0.0],
-            ]
-        G = np.array(rows)
-        h = np.zeros(len(rows))
-        h[0] = -self.min_force
-        return G, h
-
-    def friction_ratio(self, wrench: Array) -> float:
-        """|f_xy| / f_z of a surface-frame wrench (inf when f_z <= 0)."""
-        fz = float(wrench[2])
-        return float(np.hypot(wrench[0], wrench[1]) / fz) if fz > 0.0 else math.inf

@@ -32,10 +32,9 @@ How PlaCo's dynamics relate to the native formulation:
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import math
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -47,7 +46,7 @@ from numpy.typing import NDArray
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
-from fsm_balance.solver.qp import Settings
+from fsm_balance.solver.config import ControlMode, SolverConfig
 from fsm_balance.solver.task import Task
 
 Array = NDArray[np.float64]
@@ -110,26 +109,27 @@ class _ContactBinding:
 class PlacoBackend:
     """PlaCo DynamicsSolver behind the QPSolver facade (see the module docstring)."""
 
-    def __init__(self, model: RobotModel, config: Settings, dt: float) -> None:
+    def __init__(self, model: RobotModel, config: SolverConfig, control_mode: ControlMode, dt: float) -> None:
         self.model = model
         self.config = config
         self.dt = dt
-        self.torque_mode = config.control_mode == "torque"
+        self.torque_mode = control_mode == "torque"
+        limits = config.joint_limits
         robot = placo.RobotWrapper("", placo.Flags.ignore_collisions, placo_urdf_text(model))
         if robot.model.nq != model.nq or list(robot.joint_names()) != model.joint_names:
             raise SolverError("PlaCo's model of the robot does not match the pinocchio model")
         for i, name in enumerate(model.joint_names):
             lo, hi = model.lower_position_limit[i], model.upper_position_limit[i]
             robot.set_joint_limits(name, float(max(lo, -1e10)), float(min(hi, 1e10)))
-            robot.set_velocity_limit(name, float(min(config.velocity_scale * model.velocity_limit[i], 1e10)))
+            robot.set_velocity_limit(name, float(min(limits.velocity_scale * model.velocity_limit[i], 1e10)))
             robot.set_torque_limit(name, float(min(model.effort_limit[i], 1e10)))
             if model.armature > 0.0:
                 robot.set_rotor_inertia(name, model.armature)
         self.robot = robot
         solver = placo.DynamicsSolver(robot)
         solver.dt = dt
-        solver.enable_joint_limits(config.joint_limits)
-        solver.enable_velocity_limits(config.joint_limits)
+        solver.enable_joint_limits(limits.enabled)
+        solver.enable_velocity_limits(limits.enabled)
         solver.enable_torque_limits(self.torque_mode and config.torque_limits)
         solver.torque_cost = config.torque_cost if self.torque_mode else 0.0
         solver.problem.regularization = 1e-8

@@ -1,13 +1,14 @@
-"""The whole-body QP: its configuration, its matrices, its result and the solver facade.
+"""The whole-body QP facade: :class:`QPSolver`, its result, and the dynamics helpers around it.
 
     min_x ½ xᵀ H x + gᵀ x   s.t.   A_eq x = b_eq,   G x ≤ h,   lb ≤ x ≤ ub        (eq. 3.4)
 
 with x = [q̈ (nv)] in position mode and x = [q̈ (nv), f_1 (6), …, f_nc (6)] in torque mode
-(``QPProblem.layout`` names the slices). :class:`QPSolver` keeps the tasks and contacts and
-delegates to a backend: ``native`` (pinocchio + qpsolvers, :mod:`fsm_balance.solver.native`) or
-``placo`` (PlaCo's DynamicsSolver, :mod:`fsm_balance.solver.placo_backend`). ``build_qp()`` is
-pure (it returns the matrices of the native formulation, whatever the backend) and ``solve()``
-never raises on a numerical failure: it holds the previous command and counts the failure.
+(``QPProblem.layout`` names the slices). :class:`QPSolver` keeps the tasks, contacts and extra
+limits and delegates to a backend: ``native`` (pinocchio + qpsolvers, :mod:`fsm_balance.solver.native`)
+or ``placo`` (PlaCo's DynamicsSolver, :mod:`fsm_balance.solver.placo_backend`). ``build_qp()``
+returns the matrices of the native formulation whatever the backend (the pure
+:func:`fsm_balance.solver.native.build_qp`), and ``solve()`` never raises on a numerical
+failure: it holds the previous command and counts the failure.
 
 Control modes (SPEC §8): in **position** mode the QP is kinematic (tasks, contact constraints,
 joint limits); the reported wrenches are then the minimum-norm distribution that balances the
@@ -20,169 +21,22 @@ from __future__ import annotations
 
 import time
 from collections.abc import Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
-from typing import Any, Literal, Protocol
+from dataclasses import dataclass
+from typing import Any, Protocol, get_args
 
 import numpy as np
 from numpy.typing import NDArray
 
-from fsm_balance.config.strict import check, non_negative, positive
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
+from fsm_balance.solver.config import ControlMode, SolverConfig
 from fsm_balance.solver.contacts import Contact
+from fsm_balance.solver.limits import LinearConstraint
+from fsm_balance.solver.native import NativeBackend, QPFormulation, build_qp
+from fsm_balance.solver.problem import QPProblem
 from fsm_balance.solver.task import Task
 
 Array = NDArray[np.float64]
-
-QP_SOLVERS = ("daqp", "quadprog", "proxqp", "osqp")
-
-
-@dataclass(frozen=True, kw_only=True)
-class JointLimitsConfig:
-    """Velocity-damper joint limits (eq. 3.11–3.14)."""
-
-    enabled: bool = True  # position and velocity limits (PlaCo: its own formulation)
-    damper: float = field(default=0.5, metadata=check(positive))  # ζ [rad/s]
-    interval: float = field(default=0.1, metadata=check(positive))  # q_i as a fraction of the range
-    security: float = field(default=0.01, metadata=check(non_negative))  # q_s as a fraction of the range
-    velocity_scale: float = field(default=1.0, metadata=check(positive))  # scales the URDF velocity limits
-
-    def __check__(self) -> list[tuple[str, str]]:
-        if self.security >= self.interval:
-            return [("security", "must be smaller than 'interval'")]
-        return []
-
-
-@dataclass(frozen=True, kw_only=True)
-class PostureTaskDefaults:
-    """The FSM's always-present posture task (mc_rtc's FSM_posture)."""
-
-    stiffness: float = field(default=1.0, metadata=check(non_negative))  # [1/s^2]
-    damping: float | None = field(default=None, metadata=check(non_negative))  # [1/s]; None: 2 sqrt(stiffness)
-    weight: float = field(default=10.0, metadata=check(non_negative))
-
-
-@dataclass(frozen=True, kw_only=True)
-class SolverConfig:
-    """The ``solver:`` section of a scenario.
-
-    The backends read these attributes by name (with these defaults when absent), so a
-    scenario schema may define its own dataclass with a subset of them.
-    """
-
-    backend: Literal["native", "placo"] = "native"
-    qp_solver: Literal["daqp", "quadprog", "proxqp", "osqp"] = "daqp"  # native backend only
-    joint_limits: JointLimitsConfig = field(default_factory=JointLimitsConfig)
-    torque_limits: bool = True  # torque mode (eq. 3.17–3.20)
-    regularization: float = field(default=1e-6, metadata=check(non_negative))  # weight of ‖q̈‖²
-    force_regularization: float = field(default=1e-5, metadata=check(non_negative))  # weight of ‖f‖² (torque)
-    torque_cost: float = field(
-        default=0.0, metadata=check(non_negative)
-    )  # weight of ‖τ‖² (torque; PlaCo's default 1e-3)
-    contact_stiffness: float = field(default=0.0, metadata=check(non_negative))  # [1/s^2] Baumgarte of new contacts
-    contact_damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] Baumgarte of new contacts
-    passivity_gain: float = field(default=1.0, metadata=check(non_negative))  # λ of eq. 3.21 [1/s] (10 chatters on pads at 5 ms)
-    passivity_time_constant: float = field(default=0.05, metadata=check(non_negative))  # [s] α_r leaks to α (0: α_r = α + q̈ dt)
-    base_bound: float = field(default=1e6, metadata=check(positive))  # |q̈_base| bound (eq. 3.9–3.10)
-    posture: PostureTaskDefaults = field(default_factory=lambda: PostureTaskDefaults())  # the FSM's posture task
-
-
-@dataclass(frozen=True)
-class Settings:
-    """The solver settings actually used (read from any config object, see SolverConfig)."""
-
-    backend: str
-    control_mode: str
-    qp_solver: str
-    joint_limits: bool
-    damper: float
-    interval: float
-    security: float
-    velocity_scale: float
-    torque_limits: bool
-    regularization: float
-    force_regularization: float
-    torque_cost: float
-    contact_stiffness: float
-    contact_damping: float
-    passivity_gain: float
-    base_bound: float
-
-    @classmethod
-    def of(cls, config: object | None, control_mode: str | None = None) -> Settings:
-        ref = SolverConfig()
-        config = ref if config is None else config
-        limits = getattr(config, "joint_limits", ref.joint_limits)
-        if isinstance(limits, bool):
-            limits = JointLimitsConfig(enabled=limits)
-        lim_ref = JointLimitsConfig()
-
-        def get(name: str) -> object:
-            return getattr(config, name, getattr(ref, name))
-
-        def lim(name: str) -> float:
-            return float(getattr(limits, name, getattr(lim_ref, name)))
-
-        mode = control_mode if control_mode is not None else str(getattr(config, "control_mode", "position"))
-        if mode not in ("position", "torque"):
-            raise SolverError(f"control_mode must be 'position' or 'torque', got '{mode}'")
-        backend = str(get("backend"))
-        if backend not in ("native", "placo"):
-            raise SolverError(f"unknown solver backend '{backend}' (choose native or placo)")
-        qp_solver = str(get("qp_solver"))
-        if qp_solver not in QP_SOLVERS:
-            raise SolverError(f"unknown qp_solver '{qp_solver}' (choose from {', '.join(QP_SOLVERS)})")
-        return cls(
-            backend=backend,
-            control_mode=mode,
-            qp_solver=qp_solver,
-            joint_limits=bool(getattr(limits, "enabled", True)),
-            damper=lim("damper"),
-            interval=lim("interval"),
-            security=lim("security"),
-            velocity_scale=lim("velocity_scale"),
-            torque_limits=bool(get("torque_limits")),
-            regularization=float(get("regularization")),  # type: ignore[arg-type]
-            force_regularization=float(get("force_regularization")),  # type: ignore[arg-type]
-            torque_cost=float(get("torque_cost")),  # type: ignore[arg-type]
-            contact_stiffness=float(get("contact_stiffness")),  # type: ignore[arg-type]
-            contact_damping=float(get("contact_damping")),  # type: ignore[arg-type]
-            passivity_gain=float(get("passivity_gain")),  # type: ignore[arg-type]
-            base_bound=float(get("base_bound")),  # type: ignore[arg-type]
-        )
-
-
-@dataclass
-class QPProblem:
-    """The QP in matrix form (dense); ``layout`` maps variable names to slices of x."""
-
-    H: Array
-    g: Array
-    A_eq: Array
-    b_eq: Array
-    G: Array
-    h: Array
-    lb: Array
-    ub: Array
-    layout: dict[str, slice]
-
-    @property
-    def n(self) -> int:
-        return int(self.g.shape[0])
-
-    def objective(self, x: Array) -> float:
-        return float(0.5 * x @ self.H @ x + self.g @ x)
-
-    def violation(self, x: Array) -> float:
-        """Largest constraint violation of x (equalities, inequalities, bounds)."""
-        parts = [0.0]
-        if self.A_eq.shape[0]:
-            parts.append(float(np.abs(self.A_eq @ x - self.b_eq).max()))
-        if self.G.shape[0]:
-            parts.append(float((self.G @ x - self.h).max()))
-        parts.append(float((self.lb - x).max()))
-        parts.append(float((x - self.ub).max()))
-        return max(parts)
 
 
 @dataclass
@@ -195,16 +49,6 @@ class SolveResult:
     success: bool
     solve_time: float  # [s] wall time of solve()
     message: str = ""
-
-
-class LinearConstraint(Protocol):
-    """Extra inequality rows on q̈ a state adds to the QP (e.g. predicted-wrench limits)."""
-
-    name: str
-
-    def rows(self, model: RobotModel) -> tuple[Array, Array]:
-        """(G (k, nv), h (k,)) with G q̈ ≤ h for this tick."""
-        ...
 
 
 class Backend(Protocol):
@@ -228,27 +72,28 @@ class Backend(Protocol):
 class QPSolver:
     """The solver facade the controller and the states use.
 
-    ``QPSolver(model, config, control_mode, dt, env_surfaces)``: ``config`` is a
-    :class:`SolverConfig` (or any object with some of its attributes), ``control_mode`` overrides
-    ``config.control_mode``, ``dt`` [s] is the control period (velocity-damper horizon),
-    ``env_surfaces`` maps environment surface names to ``(R, p, (length, width))``; when given,
-    contacts added from specs must name one of them.
+    ``QPSolver(model, config, control_mode, dt, env_surfaces)``: ``config`` is the scenario's
+    :class:`SolverConfig` (default: all defaults), ``control_mode`` position | torque, ``dt`` [s]
+    the control period (velocity-damper horizon), ``env_surfaces`` maps environment surface
+    names to ``(R, p, (length, width))``; when given, contacts added from specs must name one
+    of them.
     """
 
     def __init__(
         self,
         model: RobotModel,
-        config: object | None = None,
-        control_mode: str | None = None,
+        config: SolverConfig | None = None,
+        control_mode: ControlMode = "position",
         dt: float = 0.005,
         env_surfaces: Mapping[str, tuple[Array, Array, tuple[float, float]]] | None = None,
     ) -> None:
         if not dt > 0.0:
             raise SolverError(f"the control period must be > 0, got {dt}")
+        if control_mode not in get_args(ControlMode):
+            raise SolverError(f"control_mode must be 'position' or 'torque', got '{control_mode}'")
         self.model = model
-        self.config = config
-        self.settings = Settings.of(config, control_mode)
-        self.control_mode = self.settings.control_mode
+        self.config = SolverConfig() if config is None else config
+        self.control_mode = control_mode
         self.dt = float(dt)
         self.env_surfaces = dict(env_surfaces or {})
         self._tasks: dict[str, Task] = {}
@@ -258,16 +103,14 @@ class QPSolver:
         self.last: SolveResult = SolveResult(
             qdd=np.zeros(model.nv), tau=np.zeros(model.n_joints), wrenches={}, success=True, solve_time=0.0
         )
-        from fsm_balance.solver.native import NativeBackend
-
-        self._native = NativeBackend(model, self.settings, self.dt)
+        self._formulation = QPFormulation.of(model, self.config, control_mode, self.dt)
         self.backend: Backend
-        if self.settings.backend == "placo":
-            from fsm_balance.solver.placo_backend import PlacoBackend
+        if self.config.backend == "placo":
+            from fsm_balance.solver.placo_backend import PlacoBackend  # PlaCo's C++ module loads only when used
 
-            self.backend = PlacoBackend(model, self.settings, self.dt)
+            self.backend = PlacoBackend(model, self.config, control_mode, self.dt)
         else:
-            self.backend = self._native
+            self.backend = NativeBackend(model, self._formulation)
 
     # ---- tasks and contacts --------------------------------------------------------------
     def add_task(self, task: Task) -> None:
@@ -282,9 +125,6 @@ class QPSolver:
         if removed is None:
             raise SolverError(f"no task named '{name}' in the solver")
         self.backend.on_remove_task(removed)
-
-    def has_task(self, name: str) -> bool:
-        return name in self._tasks
 
     @property
     def tasks(self) -> list[Task]:
@@ -323,8 +163,8 @@ class QPSolver:
             env_surface=env,
             dof=tuple(float(d) for d in getattr(spec, "dof", (1.0,) * 6)),
             friction=float(getattr(spec, "friction", 0.7)),
-            stiffness=self.settings.contact_stiffness,
-            damping=self.settings.contact_damping,
+            stiffness=self.config.contact_stiffness,
+            damping=self.config.contact_damping,
         )
 
     def remove_contact(self, contact: Contact | str | Any) -> None:
@@ -341,7 +181,7 @@ class QPSolver:
 
     def add_constraint(self, constraint: LinearConstraint) -> None:
         """Extra linear inequalities on q̈ (native backend only: PlaCo has no generic rows)."""
-        if self.settings.backend != "native":
+        if self.config.backend != "native":
             raise SolverError(f"constraint '{constraint.name}' needs the native backend (solver.backend: native)")
         self._constraints[constraint.name] = constraint
 
@@ -371,7 +211,7 @@ class QPSolver:
     # ---- solving -------------------------------------------------------------------------
     def build_qp(self) -> QPProblem:
         """The QP of the current tick in matrix form (native formulation); no solver is called."""
-        return self._native.build_qp(self.tasks, self.contacts, self.constraints)
+        return build_qp(self.model, self.tasks, self.contacts, self._formulation, self.constraints)
 
     def solve(self) -> SolveResult:
         """Solve this tick's QP; on failure hold the previous command (and count it)."""
@@ -417,7 +257,7 @@ class QPSolver:
                 raise SolverError(f"torque_command: {name} differs from the model's state; update the model first")
         tau = np.array(result.tau, dtype=float)
         if v_ref is not None:
-            tau = tau + passivity_torque(self.model, v_ref, self.settings.passivity_gain)
+            tau = tau + passivity_torque(self.model, v_ref, self.config.passivity_gain)
         return tau
 
 
@@ -462,12 +302,10 @@ def passivity_torque(model: RobotModel, alpha_ref: Array, lam: float) -> Array:
 
 
 __all__ = [
-    "QP_SOLVERS",
-    "JointLimitsConfig",
+    "Backend",
     "LinearConstraint",
     "QPProblem",
     "QPSolver",
-    "Settings",
     "SolveResult",
     "SolverConfig",
     "passivity_torque",

@@ -9,7 +9,8 @@ import pinocchio as pin
 
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
-from fsm_balance.solver.qp import QPSolver, SolverConfig
+from fsm_balance.solver.config import SolverConfig
+from fsm_balance.solver.qp import QPSolver
 from fsm_balance.solver.task import Task
 from robot_helpers import FD_STEP, along, make_task, random_state  # noqa: F401  (re-exported to the solver tests)
 
@@ -21,7 +22,7 @@ def standing_solver(
     **config: Any,
 ) -> QPSolver:
     """JVRC-1 standing: posture + CoM (moved by ``com_offset``) + both feet in contact."""
-    mode = config.pop("control_mode", None)
+    mode = config.pop("control_mode", "position")
     solver = QPSolver(model, SolverConfig(**config), control_mode=mode, dt=0.005)
     solver.add_task(make_task(types, "posture", "weight: 1.0\nstiffness: 10.0", model))
     dx, dy, dz = com_offset

@@ -9,10 +9,12 @@ import pytest
 from solver_helpers import make_task, random_state, standing_solver
 
 from fsm_balance.errors import SolverError
+from fsm_balance.mechanics import GRAVITY_ACCELERATION
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.native import solve_qp
-from fsm_balance.solver.qp import JointLimitsConfig, QPSolver, SolverConfig, passivity_torque
+from fsm_balance.solver.config import JointLimitsConfig, SolverConfig
+from fsm_balance.solver.qp import QPSolver, passivity_torque
 from fsm_balance.solver.task import Task
 
 
@@ -174,7 +176,7 @@ def test_position_mode_wrenches_balance_the_base(model: RobotModel, task_types: 
     np.testing.assert_allclose(gen[:6], 0.0, atol=1e-8)
     np.testing.assert_allclose(gen[6:], result.tau, atol=1e-8)
     total_fz = sum(w[2] for w in result.wrenches.values())
-    assert total_fz == pytest.approx(model.mass * 9.81, rel=0.05)
+    assert total_fz == pytest.approx(model.mass * GRAVITY_ACCELERATION, rel=0.05)
 
 
 def test_passivity_term(model: RobotModel, task_types: dict[str, type[Task]]) -> None:
