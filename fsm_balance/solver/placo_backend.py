@@ -46,6 +46,7 @@ from numpy.typing import NDArray
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
+from fsm_balance.solver.limits import LinearConstraint
 from fsm_balance.solver.config import ControlMode, SolverConfig
 from fsm_balance.solver.task import Task
 
@@ -281,7 +282,7 @@ class PlacoBackend:
 
     # ---- solving -------------------------------------------------------------------------
     def solve(
-        self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[object] = ()
+        self, tasks: list[Task], contacts: list[Contact], constraints: Sequence[LinearConstraint] = ()
     ) -> tuple[Array, Array | None, dict[str, Array] | None]:
         if constraints:
             raise SolverError("PlaCo's DynamicsSolver takes no extra linear constraints: use solver.backend: native")
