@@ -20,9 +20,9 @@ import numpy as np
 from fsm_balance.config.yaml_io import parse_yaml
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.robot.module import load_robot_module
+from fsm_balance.solver.config import SolverConfig
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.plugins import load_task_types
-from fsm_balance.solver.config import SolverConfig
 from fsm_balance.solver.qp import QPSolver
 from fsm_balance.solver.task import build_task
 

@@ -8,8 +8,8 @@ import numpy as np
 import pinocchio as pin
 
 from fsm_balance.robot.model import RobotModel
-from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.config import SolverConfig
+from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.qp import QPSolver
 from fsm_balance.solver.task import Task
 from robot_helpers import FD_STEP, along, make_task, random_state  # noqa: F401  (re-exported to the solver tests)

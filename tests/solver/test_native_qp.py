@@ -11,9 +11,9 @@ from solver_helpers import make_task, random_state, standing_solver
 from fsm_balance.errors import SolverError
 from fsm_balance.mechanics import GRAVITY_ACCELERATION
 from fsm_balance.robot.model import RobotModel
+from fsm_balance.solver.config import JointLimitsConfig, SolverConfig
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.native import solve_qp
-from fsm_balance.solver.config import JointLimitsConfig, SolverConfig
 from fsm_balance.solver.qp import QPSolver, passivity_torque
 from fsm_balance.solver.task import Task
 

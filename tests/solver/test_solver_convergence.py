@@ -8,8 +8,8 @@ import pytest
 from solver_helpers import integrate, make_task
 
 from fsm_balance.robot.model import RobotModel
-from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.config import SolverConfig
+from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.qp import QPSolver
 from fsm_balance.solver.task import Task
 

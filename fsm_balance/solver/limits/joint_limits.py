@@ -17,7 +17,7 @@ import numpy as np
 
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.config import JointLimitsConfig
-from fsm_balance.solver.limits.limit import Array, Bounds
+from fsm_balance.solver.limits.limit import Bounds
 
 
 class JointLimits:
