@@ -105,12 +105,14 @@ class QPSolver:
         )
         self._formulation = QPFormulation.of(model, self.config, control_mode, self.dt)
         self.backend: Backend
-        if self.config.backend == "placo":
+        if self.config.backend == "native":
+            self.backend = NativeBackend(model, self._formulation)
+        elif self.config.backend == "placo":
             from fsm_balance.solver.placo_backend import PlacoBackend  # PlaCo's C++ module loads only when used
 
             self.backend = PlacoBackend(model, self.config, control_mode, self.dt)
         else:
-            self.backend = NativeBackend(model, self._formulation)
+            raise SolverError(f"unknown solver backend '{self.config.backend}' (choose native or placo)")
 
     # ---- tasks and contacts --------------------------------------------------------------
     def add_task(self, task: Task) -> None:
