@@ -18,6 +18,7 @@ import numpy as np
 
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.control.controller import Controller
+from fsm_balance.control.loop import Ending, run_controller
 from fsm_balance.log.recorder import Recorder
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -26,21 +27,25 @@ ROOT = Path(__file__).resolve().parents[1]
 def bench(config: Path, seconds: float) -> None:
     scenario = load_scenario(config, [])
     ctl = Controller(scenario)
-    ticks = int(round(seconds / ctl.dt))
     with tempfile.TemporaryDirectory() as tmp:
         path = Path(tmp) / "bench.rrd"
         recorder = Recorder(path)
-        costs = np.empty(ticks)
-        cpu = np.empty(ticks)
-        for i in range(ticks):
-            ctl.tick()
+        wall: list[float] = []  # [s] per record() call
+        thread: list[float] = []  # [s] CPU of the calling thread per call
+
+        def record(ctl: Controller) -> None:
             t0, c0 = time.perf_counter(), time.thread_time()
             recorder.record(ctl)
-            costs[i], cpu[i] = time.perf_counter() - t0, time.thread_time() - c0
+            wall.append(time.perf_counter() - t0)
+            thread.append(time.thread_time() - c0)
+
+        summary = run_controller(ctl, Ending(seconds), record)
         t0 = time.perf_counter()
-        recorder.close(ctl)
+        recorder.close(ctl, summary.to_json())
         t_close = time.perf_counter() - t0
         size = path.stat().st_size
+    costs, cpu = np.array(wall), np.array(thread)
+    ticks = costs.size
     cap = recorder._capacity
     flush = np.zeros(ticks, dtype=bool)
     flush[cap - 1::cap] = True

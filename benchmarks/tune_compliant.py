@@ -9,7 +9,7 @@
     python benchmarks/tune_compliant.py bound   [--config C]   # analytic ankle-strategy bounds for the config's pushes
     python benchmarks/tune_compliant.py oracle  --dir=+x --values KP,.. --values KD,.. --values DMAX,.. --values N,.. [--joints ankle|ankle_hip|'SUFFIX:gain,..']
 
-Runs are in-process (``load_scenario`` + ``Controller.tick``: the loop and summary of
+Runs are in-process (``load_scenario`` + ``run_headless``: the loop and summary of
 ``fsm-balance run --headless --duration D``), at most ``--jobs`` (default 2) at once.
 ``--param`` / ``--around`` keys without a leading ``states.``/``robots.``/``solver.``/... are relative
 to ``--state`` (default ``states.Compliant``), e.g. ``Q.com.velocity``. ``--values`` splits on commas
@@ -41,37 +41,26 @@ TOP_KEYS = ("states.", "robots.", "solver.", "simulation.", "environment.", "per
 
 # ---------------------------------------------------------------------------------------- runs
 def run_once(config: str, overrides: list[str], duration: float, trace: bool = False) -> dict[str, Any]:
-    """One headless run (the runner's loop); the summary plus optional per-tick traces."""
+    """One headless run (``run_headless``); the summary JSON plus optional per-tick traces."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     import numpy as np
 
     from fsm_balance.config.loader import load_scenario
     from fsm_balance.control.controller import Controller
-    from fsm_balance.control.runner import summary_of
+    from fsm_balance.control.loop import run_headless
 
-    scenario = load_scenario(config, overrides)
-    ctl = Controller(scenario)
     rows: list[list[float]] = []
-    import time as _t
 
-    wall0 = _t.perf_counter()
-    while ctl.time < duration - 1e-9:
-        ctl.tick()
-        if trace:
-            com = ctl.real.com()
-            ref = ctl.com_reference if ctl.com_reference is not None else com
-            row = [ctl.time, com[0] - ref[0], com[1] - ref[1], com[2] - ref[2]]
-            for s in ("LeftFoot", "RightFoot"):
-                st = ctl.signals.get(f"contact/{s}", {})
-                row += [st.get("cop_x", math.nan), st.get("cop_y", math.nan), st.get("normal_force", math.nan), st.get("friction_ratio", math.nan)]
-            rows.append(row)
-        if ctl.sim_fell:
-            ctl.status = ctl.sim_status
-            break
-    else:
-        ctl.status = "completed"
-    s = summary_of(ctl, _t.perf_counter() - wall0)
-    s = json.loads(json.dumps(s, default=float).replace("Infinity", "1e309"))
+    def record(ctl: Controller) -> None:
+        com = ctl.real.com()
+        ref = ctl.com_reference if ctl.com_reference is not None else com
+        row = [ctl.time, com[0] - ref[0], com[1] - ref[1], com[2] - ref[2]]
+        for s in ("LeftFoot", "RightFoot"):
+            st = ctl.signals.get(f"contact/{s}", {})
+            row += [st.get("cop_x", math.nan), st.get("cop_y", math.nan), st.get("normal_force", math.nan), st.get("friction_ratio", math.nan)]
+        rows.append(row)
+
+    s = run_headless(load_scenario(config, overrides), until=duration, on_tick=record if trace else None).to_json()
     if trace:
         s["_trace"] = np.array(rows)
     return s

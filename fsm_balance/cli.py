@@ -1,8 +1,10 @@
 """``fsm-balance``: run scenarios, check them, reproduce the thesis' reduced-model demo, compare
 controllers, and turn run logs into reports.
 
-Exit status: 0 normal end, 2 bad input (configuration errors, before any physics), 3 fall or
-divergence, 1 anything unexpected.
+Exit status: 0 normal end (or stopped by SIGINT/SIGTERM), 2 bad input (configuration errors and
+unwritable output paths, before any physics: file:line or the flag, and the fix), 3 fall or
+divergence, 4 a fault while running (the summary and the log are still written), 1 anything
+unexpected.
 """
 
 from __future__ import annotations
@@ -13,11 +15,7 @@ import logging
 import sys
 from pathlib import Path
 
-from fsm_balance.errors import FsmBalanceError
-
-EXIT_OK = 0
-EXIT_BAD_INPUT = 2
-EXIT_FELL = 3
+from fsm_balance.errors import EXIT_BAD_INPUT, EXIT_FAULT, EXIT_OK, FsmBalanceError, RuntimeFault
 
 
 def _add_config_args(p: argparse.ArgumentParser) -> None:
@@ -36,7 +34,7 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--headless", action="store_true", help="no panel; run as fast as possible")
     run.add_argument("--duration", type=float, default=None, metavar="S",
                      help="simulated seconds (default: headless until the FSM ends and the scripted pushes are over, plus 3 s; with the panel, until Ctrl-C)")
-    run.add_argument("--summary", type=Path, default=None, metavar="PATH", help="write the summary JSON here")
+    run.add_argument("--summary", type=Path, default=None, metavar="PATH", help="write the summary JSON here (on every ending; if it cannot be written at the end: <temp dir>/fsm-balance-<scenario>-<pid>.summary.json)")
     run.add_argument("--log", type=Path, default=None, metavar="PATH", help="rerun .rrd log path (default: runs/<scenario>-<time>.rrd)")
     run.add_argument("--no-log", action="store_true", help="do not write a rerun log")
     run.add_argument("--host", default=None, help="panel address (default 127.0.0.1; anything else is reachable by others)")
@@ -106,6 +104,9 @@ def main(argv: list[str] | None = None) -> int:
             from fsm_balance.log.report import main as report_main
 
             return report_main(args.args)
+    except RuntimeFault as exc:
+        print(f"error: fault while running: {exc}", file=sys.stderr)
+        return EXIT_FAULT
     except FsmBalanceError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT

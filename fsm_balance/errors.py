@@ -104,3 +104,16 @@ class SolverError(FsmBalanceError):
 
 class SimulationError(FsmBalanceError):
     """The physics diverged or produced non-finite values."""
+
+
+class RuntimeFault(FsmBalanceError):
+    """A fault while the simulation runs (after the first tick): a state, a task, the QP or the
+    physics failed on a scenario that passed validation. ``fsm-balance run`` ends with exit 4 and
+    still writes the summary and the log."""
+
+
+# The exit status of ``fsm-balance`` for each way a command ends (README, cli.py).
+EXIT_OK = 0  # normal end
+EXIT_BAD_INPUT = 2  # an FsmBalanceError before any physics: file:line (or the flag) and the fix
+EXIT_FELL = 3  # the robot fell or the physics diverged
+EXIT_FAULT = 4  # a RuntimeFault while running

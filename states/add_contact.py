@@ -57,7 +57,8 @@ import numpy as np
 import pinocchio as pin
 
 from fsm_balance.config.strict import check, non_negative, positive, ref
-from fsm_balance.errors import ConfigError
+from fsm_balance.errors import ConfigError, RuntimeFault
+from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
 
@@ -117,6 +118,20 @@ class AddContact(State):
     Config = AddContactConfig
     outputs = ("OK", "Timeout")
 
+    @classmethod
+    def validate_definition(cls, definition: StateDef, library: StateLibrary) -> None:
+        """``force`` needs an F/T sensor on ``surface`` in the robot module (a load-time check, so
+        ``fsm-balance check`` reports it with the file:line of the state's ``force``)."""
+        module = library.ctx.services.get("module")
+        cfg = definition.config
+        if module is None or cfg.force is None:
+            return
+        sensed = {fs.surface for fs in module.config.force_sensors.values()}
+        if cfg.surface not in sensed:
+            raise ConfigError(f"surface '{cfg.surface}' has no force sensor (sensed: {', '.join(sorted(sensed)) or 'none'}); "
+                              "give one in the robot module or set force: null",
+                              mark=definition.raw.mark_of("force"), path=f"states.{definition.name}.force")
+
     def start(self, ctl: Any) -> None:
         cfg = self.config
         self.spec = ContactSpec(robot_surface=cfg.surface, env_surface=cfg.env_surface, dof=cfg.dof, friction=cfg.friction)
@@ -134,7 +149,7 @@ class AddContact(State):
             self.reason = "already in contact"
             return
         if cfg.force is not None and ctl.measured_wrench(cfg.surface) is None:
-            raise ConfigError(f"{self.name}: surface '{cfg.surface}' has no force sensor; give one in the robot module or set force: null")
+            raise RuntimeFault(f"{self.name}: no force measurement on surface '{cfg.surface}' (its sensor gave no sample)")
         self.task = self.add_task(ctl, ctl.new_task("surface_transform", f"{self.name}_approach", {
             "surface": cfg.surface, "env_surface": cfg.env_surface, "weight": cfg.task.weight, "stiffness": cfg.task.stiffness,
             **({"damping": cfg.task.damping} if cfg.task.damping is not None else {})}))

@@ -40,7 +40,8 @@ from typing import Any
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive, ref
-from fsm_balance.errors import ConfigError
+from fsm_balance.errors import ConfigError, RuntimeFault
+from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import State, StateConfig
 
@@ -79,6 +80,20 @@ class RemoveContact(State):
     Config = RemoveContactConfig
     outputs = ("OK", "Timeout")
 
+    @classmethod
+    def validate_definition(cls, definition: StateDef, library: StateLibrary) -> None:
+        """``force`` needs an F/T sensor on ``surface`` in the robot module (a load-time check, so
+        ``fsm-balance check`` reports it with the file:line of the state's ``force``)."""
+        module = library.ctx.services.get("module")
+        cfg = definition.config
+        if module is None or cfg.force is None:
+            return
+        sensed = {fs.surface for fs in module.config.force_sensors.values()}
+        if cfg.surface not in sensed:
+            raise ConfigError(f"surface '{cfg.surface}' has no force sensor (sensed: {', '.join(sorted(sensed)) or 'none'}); "
+                              "give one in the robot module or set force: null",
+                              mark=definition.raw.mark_of("force"), path=f"states.{definition.name}.force")
+
     def start(self, ctl: Any) -> None:
         cfg = self.config
         self.elapsed = 0.0  # [s] in the current phase
@@ -92,7 +107,7 @@ class RemoveContact(State):
             ctl.fsm_event("remove_contact_skip", {"state": self.name, "surface": cfg.surface, "reason": "not in contact"})
             return
         if cfg.force is not None and ctl.measured_wrench(cfg.surface) is None:
-            raise ConfigError(f"{self.name}: surface '{cfg.surface}' has no force sensor; give one in the robot module or set force: null")
+            raise RuntimeFault(f"{self.name}: no force measurement on surface '{cfg.surface}' (its sensor gave no sample)")
         self.task = self.add_task(ctl, ctl.new_task("surface_transform", f"{self.name}_lift", {
             "surface": cfg.surface, "env_surface": self.spec.env_surface, "weight": cfg.task.weight,
             "stiffness": cfg.task.stiffness, **({"damping": cfg.task.damping} if cfg.task.damping is not None else {})}))

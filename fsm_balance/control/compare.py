@@ -34,15 +34,14 @@ from collections.abc import Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from fsm_balance.config.loader import Scenario, load_scenario
-from fsm_balance.errors import ConfigError, Mark
+from fsm_balance.control.loop import run_headless
+from fsm_balance.control.summary import strict_json
+from fsm_balance.errors import EXIT_OK, ConfigError, Mark
 
-EXIT_OK = 0
-EXIT_BAD_INPUT = 2
 DEFAULT_PUSH_AT = 3.0  # [s] when the scenario scripts no push
 DEFAULT_PADS = (2.0e4, 500.0, 1500.0, 7.0)  # [N/m, N.s/m, N.m/rad, N.m.s/rad] configs/compliant_standing.yaml
 PAD_KEYS = ("linear_stiffness", "linear_damping", "angular_stiffness", "angular_damping")
@@ -161,34 +160,20 @@ def push_override(body: str, force: Sequence[float], at: float, duration: float)
 # -- running --------------------------------------------------------------------------------
 def run_push(case: Case, magnitude: float) -> RunResult:
     """One headless run of ``case`` with a push of ``magnitude`` [N]; stops at a fall."""
-    from fsm_balance.control.controller import Controller
-    from fsm_balance.control.runner import summary_of
-
     force = [magnitude * c for c in case.unit]
     overrides = [*case.overrides, push_override(case.body, force, case.push_at, case.push_duration)]
     scenario = load_scenario(case.config, overrides)
-    ctl = Controller(scenario)
-    end = case.push_at + case.push_duration + case.tail
     wall0 = time.perf_counter()
-    while ctl.time < end - 1e-9:
-        ctl.tick()
-        if ctl.sim_fell:
-            ctl.status = ctl.sim_status
-            break
-    else:
-        ctl.status = "completed"
+    s = run_headless(scenario, until=case.push_at + case.push_duration + case.tail)
     wall = time.perf_counter() - wall0
-    s = summary_of(ctl, wall)
-    lifted = sum(int(c.get("lifted_ticks") or 0) for c in s["contacts"].values())
-    margin = s["cop_margin_min"]
-    survived = not s["fell"]
+    lifted = s.lifted_ticks
+    margin = s.cop_margin_min
+    survived = not s.fell
     if case.criterion == "contact":
         survived = survived and margin is not None and margin > 0.0 and lifted == 0
-    fr = s["friction_ratio_max"]
-    if s["friction_ratio_unbounded"]:
-        fr = math.inf
-    return RunResult(magnitude, survived, bool(s["fell"]), str(s["status"]), float(s["sim_time"]), s["com_error_max"],
-                     s["com_error_final"], fr, margin, lifted, int(s["qp_failures"]), wall)
+    fr = math.inf if s.friction_ratio_unbounded else s.friction_ratio_max
+    return RunResult(magnitude, survived, s.fell, s.status, s.sim_time, s.com_error_max, s.com_error_final, fr, margin,
+                     lifted, s.qp_failures, wall)
 
 
 def run_case(case: Case) -> CaseResult:
@@ -356,16 +341,6 @@ def main(argv: list[str] | None = None) -> int:
                    "push": {"body": cases[0].body, "at": cases[0].push_at, "duration": cases[0].push_duration, "tail": cases[0].tail},
                    "ladder": list(cases[0].ladder), "search": args.search,
                    "cases": [{**{k: v for k, v in asdict(r).items() if k != "runs"}, "runs": [asdict(x) for x in r.runs]} for r in finished]}
-        args.json.write_text(json.dumps(_finite(payload), indent=2) + "\n")
+        args.json.write_text(json.dumps(strict_json(payload), indent=2, allow_nan=False) + "\n")
     return EXIT_OK
 
-
-def _finite(value: Any) -> Any:
-    """JSON-safe copy: non-finite floats (an unbounded friction ratio) become null."""
-    if isinstance(value, dict):
-        return {k: _finite(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_finite(v) for v in value]
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    return value

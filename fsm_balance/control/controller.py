@@ -27,13 +27,14 @@ from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
 from fsm_balance.control.metrics import Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
+from fsm_balance.control.summary import push_json
 from fsm_balance.errors import UnknownNameError
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.host import FsmHost
 from fsm_balance.fsm.state import ContactSpec
 from fsm_balance.fsm.taskspec import TaskSpec
 from fsm_balance.robot.model import RobotModel
-from fsm_balance.sim.simulator import Simulator
+from fsm_balance.sim.simulator import PushRecord, Simulator
 from fsm_balance.solver.qp import QPSolver
 
 log = logging.getLogger("fsm_balance.control")
@@ -85,7 +86,7 @@ class Controller(FsmHost):
         self.metrics = Metrics(loaded_force=0.1 * self.real.mass * 9.81)
         self.recorder = recorder
         self.commands: queue.Queue[Command] = queue.Queue()
-        self.pushes: list[dict[str, Any]] = []
+        self.pushes: list[PushRecord] = []  # every push of the run, scripted or from the panel, in order
         self.qp_failures = 0
         self.ticks = 0
         self.status = "running"
@@ -144,8 +145,12 @@ class Controller(FsmHost):
     def push(self, body: str, force: Any, torque: Any = (0.0, 0.0, 0.0), duration: float = 0.1, source: str = "panel") -> None:
         """Apply a push now (called inside the tick; the panel goes through :meth:`post`)."""
         self.sim.push(body, np.asarray(force, float), np.asarray(torque, float), float(duration))
-        self.pushes.append({"time": self.time, "body": body, "force": list(map(float, force)), "torque": list(map(float, torque)), "duration": float(duration), "source": source})
-        self.fsm_event("push", self.pushes[-1])
+        self._log_push(PushRecord(time=self.time, body=body, force=tuple(map(float, force)), torque=tuple(map(float, torque)),
+                                  duration=float(duration), point=None, source=source))
+
+    def _log_push(self, push: PushRecord) -> None:
+        self.pushes.append(push)
+        self.fsm_event("push", push_json(push))
 
     def _drain(self) -> None:
         while True:
@@ -228,8 +233,8 @@ class Controller(FsmHost):
 
     def _scripted_pushes(self) -> None:
         for p in self.sim.due_perturbations(self.time):
-            self.pushes.append({"time": self.time, "body": p.body, "force": list(p.force), "torque": list(p.torque), "duration": p.duration, "source": "script"})
-            self.fsm_event("push", self.pushes[-1])
+            self._log_push(PushRecord(time=self.time, body=p.body, force=tuple(p.force), torque=tuple(p.torque), duration=p.duration,
+                                      point=None if p.point is None else tuple(p.point), source="script"))
 
     def _record_metrics(self, t: float) -> None:
         com = self.real.com()

@@ -9,10 +9,14 @@ so a lifted sole can never pass as "CoP inside".
 from __future__ import annotations
 
 from collections import defaultdict
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
+
+if TYPE_CHECKING:  # the simulator imports MuJoCo
+    from fsm_balance.sim.simulator import PushRecord
 
 
 def cop_in_surface(force: np.ndarray, torque: np.ndarray) -> np.ndarray:
@@ -126,7 +130,7 @@ class Metrics:
             "late_ticks": self.late_ticks,
         }
 
-    def push_recovery(self, pushes: list[dict[str, Any]], threshold: float = 0.003) -> list[dict[str, Any]]:
+    def push_recovery(self, pushes: Sequence[PushRecord], threshold: float = 0.003) -> list[dict[str, Any]]:
         """Per push: peak CoM error until the next push, and how long until the error is back
         under ``threshold`` [m] for good (None if it never settles before the next push)."""
         if not self.com_errors:
@@ -134,7 +138,7 @@ class Metrics:
         t = np.array([e[0] for e in self.com_errors])
         err = np.array([e[1] for e in self.com_errors])
         out = []
-        starts = [float(p["time"]) for p in pushes]
+        starts = [float(p.time) for p in pushes]
         for i, p in enumerate(pushes):
             t0 = starts[i]
             t1 = starts[i + 1] if i + 1 < len(starts) else float("inf")
@@ -149,7 +153,7 @@ class Metrics:
                 settle = float(tw[above[-1] + 1] - t0)
             else:
                 settle = None
-            out.append({"time": t0, "force": p.get("force"), "body": p.get("body"), "com_error_peak": float(ew.max()),
+            out.append({"time": t0, "force": list(p.force), "body": p.body, "com_error_peak": float(ew.max()),
                         "settle_time": settle, "threshold": threshold, "window_end": float(tw[-1]),
                         "com_error_end": float(ew[-1])})
         return out

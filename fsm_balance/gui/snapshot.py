@@ -162,8 +162,7 @@ def capture(ctl: Any, generation: int) -> Snapshot:
                 for ex in ctl.executors)
     balance = getattr(ctl, "balance", None)
     now = ctl.time
-    pushes = tuple((p["body"], np.array(p["force"], dtype=float)) for p in ctl.pushes[-8:]
-                   if p["time"] <= now < p["time"] + p["duration"])
+    pushes = tuple((p.body, np.array(p.force, dtype=float)) for p in ctl.pushes[-8:] if p.time <= now < p.time + p.duration)
     return Snapshot(
         generation=generation, time=float(now), ticks=int(ctl.ticks), late_ticks=int(ctl.metrics.late_ticks),
         status=str(ctl.status), body_xpos=data.xpos.copy(), body_xquat=data.xquat.copy(), q_control=np.array(ctl.q, dtype=float),

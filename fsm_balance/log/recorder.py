@@ -263,7 +263,6 @@ class Recorder:
         self._closed = False
         self._event_index = 0
         self._message_index = 0
-        self._pushes: list[tuple[float, float, np.ndarray]] = []  # (start [s], end [s], force [N])
         self._last_record_ms = float("nan")
         self._t_first: float | None = None
         self._t_last = 0.0  # [s] last logged sim_time
@@ -325,7 +324,6 @@ class Recorder:
             self._tick_offset = self._tick_last + 1
             self._event_index = 0
             self._message_index = 0
-            self._pushes = []
             self._text("/fsm/events", self._t_offset, self._tick_offset, "reset: the scenario restarts (panel)", rr.TextLogLevel.WARN)
         self._ctl = ctl
 
@@ -461,7 +459,7 @@ class Recorder:
         r[24] = metrics.sim_ms[-1] if metrics.sim_ms else math.nan
         r[25] = metrics.tick_ms[-1] if metrics.tick_ms else math.nan
         r[26] = self._last_record_ms
-        self._push_force(t, r[27:30])
+        self._push_force(ctl, float(obs.time), r[27:30])
         ref = ctl.com_reference
         if ref is not None:
             r = self._keyed("com_ref", lambda: self._leaves([entity("com", w, c) for w in ("reference", "error") for c in _XYZ])).row(t, tick)
@@ -600,14 +598,12 @@ class Recorder:
             blk = self._blocks[("signal", key, size)] = self._signal_block([(key, size)])
         blk.row(t, tick)[:] = arr
 
-    def _push_force(self, t: float, out: np.ndarray) -> None:
-        """Sum of the forces [N] of the pushes acting at ``t`` into ``out``."""
+    def _push_force(self, ctl: Any, t: float, out: np.ndarray) -> None:
+        """Sum of the forces [N] of the controller's pushes acting at its time ``t`` [s] into ``out``."""
         out[:] = 0.0
-        if self._pushes:
-            self._pushes = [p for p in self._pushes if t < p[1] - 1e-12]
-            for begin, _end, force in self._pushes:
-                if begin <= t + 1e-12:
-                    out += force
+        for p in ctl.pushes:
+            if p.time <= t + 1e-12 and t < p.time + p.duration - 1e-12:
+                out += p.force
 
     def _poses(self, ctl: Any, t: float, tick: int) -> None:
         """Skeletons and surface rectangles in the world, each on its own tick of the ``pose_every``
@@ -678,7 +674,6 @@ class Recorder:
         elif kind == "push":
             force = np.asarray(e.get("force", (0.0, 0.0, 0.0)), dtype=float)
             duration = float(e.get("duration", 0.0))
-            self._pushes.append((t, t + duration, force))
             torque = np.asarray(e.get("torque", (0.0, 0.0, 0.0)), dtype=float)
             text = (f"push {e.get('body')}: force {_vec(force)} N, torque {_vec(torque)} N.m, "
                     f"{duration:.3f} s ({e.get('source', '?')})")
@@ -735,11 +730,11 @@ class Recorder:
 
     def _summary(self, ctl: Any) -> dict[str, Any]:
         """The runner's summary JSON, with this recorder's wall time (ctl.metrics left as it was)."""
-        from fsm_balance.control.runner import summary_of
+        from fsm_balance.control.summary import RunSummary
 
         saved = ctl.metrics.wall_time
         try:
-            return summary_of(ctl, _time.perf_counter() - self._wall0)
+            return RunSummary.of(ctl, _time.perf_counter() - self._wall0, self.path).to_json()
         finally:
             ctl.metrics.wall_time = saved
 

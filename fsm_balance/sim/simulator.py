@@ -92,7 +92,8 @@ class PadState:
 
 @dataclass(frozen=True)
 class PushRecord:
-    """One external push, logged when it starts acting."""
+    """One external push, logged when it starts acting (the simulator's ``pushes``, and the
+    controller's: the one push record the summary, the panel and the log read)."""
 
     time: float  # [s]
     body: str
@@ -100,7 +101,7 @@ class PushRecord:
     torque: tuple[float, float, float]  # [N.m] world
     duration: float  # [s]
     point: tuple[float, float, float] | None  # [m] body frame; None: CoM
-    source: str  # "scenario" or "push"
+    source: str  # simulator: "scenario" or "push"; controller: "script" or "panel" (or its caller's name)
 
 
 @dataclass(frozen=True)

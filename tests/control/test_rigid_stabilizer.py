@@ -78,14 +78,17 @@ def test_distribution_saturates_inside_the_soles(stab: ModuleType) -> None:
 
 def _run(overrides: list[str], until: float, record: tuple[str, ...] = ()) -> tuple[object, dict[str, list]]:
     from fsm_balance.control.controller import Controller
+    from fsm_balance.control.loop import Ending, run_controller
 
     ctl = Controller(load_scenario(SCENARIO, overrides))
     trace: dict[str, list] = {k: [] for k in ("time", *record)}
-    while ctl.time < until - 1e-9 and not ctl.sim_fell:
-        ctl.tick()
+
+    def sample(ctl: Controller) -> None:
         trace["time"].append(ctl.time)
         for k in record:
             trace[k].append(np.array(ctl.signals.get(k, np.full(3, np.nan)), dtype=float))
+
+    run_controller(ctl, Ending(until), sample)
     return ctl, trace
 
 

@@ -59,9 +59,9 @@ def test_push_is_posted_not_applied(live: tuple[Any, Any, ViserWsClient]) -> Non
     assert len(ctl.pushes) == before  # the GUI thread never touches the controller
     ctl.tick()
     push = ctl.pushes[-1]
-    assert push["source"] == "panel" and push["body"] == ctl.module.config.torso_body
-    assert np.linalg.norm(push["force"]) == pytest.approx(150.0)
-    assert push["force"][1] > 140.0  # "left" in the robot's heading (it faces +x)
+    assert push.source == "panel" and push.body == ctl.module.config.torso_body
+    assert np.linalg.norm(push.force) == pytest.approx(150.0)
+    assert push.force[1] > 140.0  # "left" in the robot's heading (it faces +x)
     assert any(e["kind"] == "panel" and e["command"] == "push" for e in ctl.events)
 
 

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 
 from fsm_balance.config.loader import load_scenario
-from fsm_balance.control.runner import summary_of
+from fsm_balance.control.loop import Ending, run_controller
 
 ROOT = Path(__file__).resolve().parents[2]
 
@@ -40,8 +40,8 @@ def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) ->
     times: list[float] = []
     com_err: list[float] = []
     rows: list[dict[str, Any]] = []
-    while ctl.time < duration - 1e-9 and not ctl.sim_fell:
-        ctl.tick()
+
+    def record(ctl: Controller) -> None:
         times.append(ctl.time)
         e = ctl.signals.get("com_error")
         com_err.append(float("nan") if e is None else float(e))
@@ -52,9 +52,11 @@ def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) ->
             elif k.startswith("balance/") and k.endswith("/force_ref"):
                 row["ref/" + k.split("/")[1]] = float(np.asarray(v)[2])
         rows.append(row)
+
+    summary = run_controller(ctl, Ending(duration), record)
     surfaces = sorted({k for r in rows for k in r if not k.startswith("ref/")})
     contacts = {s: {stat: np.array([r[s][stat] if s in r else np.nan for r in rows])
                     for stat in ("normal_force", "cop_margin", "friction_ratio")} for s in surfaces}
     refs = sorted({k[4:] for r in rows for k in r if k.startswith("ref/")})
     force_ref = {s: np.array([r.get("ref/" + s, np.nan) for r in rows]) for s in refs}
-    return Run(ctl, summary_of(ctl, 0.0), np.array(times), np.array(com_err), contacts, force_ref)
+    return Run(ctl, summary.to_json(), np.array(times), np.array(com_err), contacts, force_ref)

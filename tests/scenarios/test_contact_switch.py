@@ -25,16 +25,19 @@ SIGNALS = ("qdd", "LeftFoot", "RightFoot")
 
 def _record(overrides: list[str]) -> dict[str, Any]:
     from fsm_balance.control.controller import Controller
+    from fsm_balance.control.loop import Ending, run_controller
 
     ctl = Controller(load_scenario(CONFIG, overrides))
     rows: list[dict[str, np.ndarray]] = []
-    while ctl.time < DURATION - 1e-9:
-        ctl.tick()
+
+    def sample(ctl: Controller) -> None:
         tasks = {t.name: t for t in ctl.solver.tasks}
         row = {"qdd": ctl.qdd[6:].copy()}
         for s in ("LeftFoot", "RightFoot"):
             row[s] = tasks[f"Balance_{s}"].target_acceleration.copy() if f"Balance_{s}" in tasks else np.zeros(6)
         rows.append(row)
+
+    run_controller(ctl, Ending(DURATION), sample)
     assert not ctl.sim_fell
     switch = [e for e in ctl.events if e["kind"] == "balance_reference" and "RightHand" in e["contacts"]]
     assert len(switch) == 1

@@ -24,7 +24,7 @@ def hot() -> Run:
 def _push(r: Run) -> float:
     pushes = r.ctl.pushes
     assert len(pushes) == 1
-    return float(pushes[0]["time"])
+    return float(pushes[0].time)
 
 
 def test_fsm_visits_every_state_in_order(hot: Run) -> None:
@@ -99,7 +99,7 @@ def test_talos_runs_the_same_scenario() -> None:
     assert r.ctl.states_visited() == ORDER
     assert [e["reason"] for e in r.events("add_contact_done")] == ["force"]
     t_push = _push(r)
-    assert r.ctl.pushes[0]["body"] == "torso_2_link"
+    assert r.ctl.pushes[0].body == "torso_2_link"
     after = r.window(t_push)
     assert float(np.nanmax(r.com_error[after])) <= 0.02
     for surface in ("LeftFoot", "RightFoot", "RightHand"):

@@ -28,8 +28,8 @@ def test_two_hands_table() -> None:
     assert [(e["surface"], e["reason"]) for e in done] == [("LeftHand", "force"), ("RightHand", "force")]
     last = r.events("balance_reference")[-1]
     assert last["contacts"] == ["LeftFoot", "RightFoot", "LeftHand", "RightHand"]
-    assert len(r.ctl.pushes) == 2 and all(p["time"] > last["time"] + 1.0 for p in r.ctl.pushes)  # both on 4 contacts
-    after = r.window(r.ctl.pushes[0]["time"])
+    assert len(r.ctl.pushes) == 2 and all(p.time > last["time"] + 1.0 for p in r.ctl.pushes)  # both on 4 contacts
+    after = r.window(r.ctl.pushes[0].time)
     for s in ("LeftFoot", "RightFoot", "LeftHand", "RightHand"):
         assert np.all(r.contacts[s]["normal_force"][after] >= r.ctl.metrics.min_normal_force), s
 
@@ -45,5 +45,5 @@ def test_contact_sequence() -> None:
     assert [e["state"] for e in r.ctl.events if e["kind"] == "start" and e["state"] == "Balance"] == ["Balance"]
     assert [(e["surface"], e["reason"]) for e in r.events("add_contact_done")] == [("LeftHand", "force"), ("RightHand", "force")]
     assert [e["surface"] for e in r.events("remove_contact_done")] == ["LeftHand", "RightHand"]
-    stages = [_state_at(r, p["time"], "Sequence") for p in r.ctl.pushes]
+    stages = [_state_at(r, p.time, "Sequence") for p in r.ctl.pushes]
     assert stages == ["DwellL", "DwellLR", "DwellR", "DwellFeet"]  # a push in each stage
