@@ -24,7 +24,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from fsm_balance.control.summary import RunSummary
-from fsm_balance.errors import FsmBalanceError, RuntimeFault
+from fsm_balance.errors import ConfigError, FsmBalanceError, RuntimeFault
 
 if TYPE_CHECKING:  # the controller imports MuJoCo: only once a scenario validated
     from fsm_balance.config.loader import Scenario
@@ -100,7 +100,8 @@ def tick(ctl: Controller) -> None:
     except RuntimeFault:
         raise
     except FsmBalanceError as exc:
-        raise RuntimeFault(f"at t = {ctl.time:.3f} s in state '{ctl.executor.curr_state}': {exc}") from exc
+        what = exc.detail if isinstance(exc, ConfigError) and exc.mark is None else str(exc)  # no "<config>:" prefix
+        raise RuntimeFault(f"at t = {ctl.time:.3f} s in state '{ctl.executor.curr_state}': {what}") from exc
 
 
 def failure_status(exc: BaseException) -> str:

@@ -100,3 +100,27 @@ def test_control_mode_sections_merge_for_the_selected_mode(tmp_path: Path) -> No
     cfg.write_text(GOOD + "control_modes:\n  torqe:\n    states: {Wait: {duration: 4.0}}\n")
     proc = run_cli("check", str(cfg))
     assert proc.returncode == 2 and "did you mean 'torque'" in proc.stderr
+
+
+
+@pytest.mark.parametrize(("state", "keys"), [("AddContact", {"env_surface": "floor", "force": "20.0"}), ("RemoveContact", {"force": "5.0"})])
+def test_check_catches_a_contact_state_without_force_sensor(tmp_path: Path, state: str, keys: dict[str, str]) -> None:
+    """AddContact/RemoveContact with ``force`` need an F/T sensor on their surface: a load-time
+    check (``check`` reports it at the state's ``force`` line), not a fault once running."""
+    robot = tmp_path / "robot"
+    robot.mkdir()
+    module = (Path(__file__).resolve().parents[2] / "robots/jvrc1/robot.yaml").read_text()
+    sensor = "  RightHandForceSensor: {surface: RightHand}\n"
+    assert sensor in module
+    (robot / "robot.yaml").write_text(module.replace(sensor, ""))
+    touch = f"  Touch:\n    base: {state}\n    surface: RightHand\n" + "".join(f"    {k}: {v}\n" for k, v in keys.items())
+    text = GOOD.replace("robot: jvrc1", f"robot: {robot}").replace("transitions:", touch + "transitions:")
+    cfg = tmp_path / "touch.yaml"
+    cfg.write_text(text)
+    line = text.splitlines().index(f"    force: {keys['force']}") + 1
+    proc = run_cli("check", str(cfg))
+    assert proc.returncode == 2, proc.stderr
+    assert f"{cfg}:{line}" in proc.stderr and "surface 'RightHand' has no force sensor" in proc.stderr and "force: null" in proc.stderr
+    assert "MUJOCO_NOT_IMPORTED" in proc.stdout
+    fixed = run_cli("check", str(cfg), "--set", "states.Touch.force=null")
+    assert fixed.returncode == 0, fixed.stderr
