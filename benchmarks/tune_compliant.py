@@ -31,8 +31,12 @@ import math
 import multiprocessing as mp
 import os
 import sys
+from dataclasses import dataclass, field, replace
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:  # imported in the workers, after OPENBLAS_NUM_THREADS is set
+    from fsm_balance.control.summary import RunSummary
 
 REPO = Path(__file__).resolve().parents[1]
 DEFAULT_CONFIG = REPO / "configs" / "compliant_standing.yaml"
@@ -40,8 +44,23 @@ TOP_KEYS = ("states.", "robots.", "solver.", "simulation.", "environment.", "per
 
 
 # ---------------------------------------------------------------------------------------- runs
-def run_once(config: str, overrides: list[str], duration: float, trace: bool = False) -> dict[str, Any]:
-    """One headless run (``run_headless``); the summary JSON plus optional per-tick traces."""
+@dataclass(frozen=True)
+class Result:
+    """One tuning run: its summary, or the error that stopped it; the optional per-tick trace."""
+
+    summary: RunSummary | None  # None: the run raised (``error``)
+    error: str | None = None
+    trace: Any = None  # (ticks, 12) np.ndarray with --trace: [t, dcom(3), (cop_x, cop_y, fz, fr) x L/R]
+    other: dict[str, dict[str, Any]] = field(default_factory=dict)  # descent: the briefs of the other control modes
+
+    @property
+    def ok(self) -> bool:
+        """Ran to the end without a fall."""
+        return self.summary is not None and not self.summary.fell
+
+
+def run_once(config: str, overrides: list[str], duration: float, trace: bool = False) -> Result:
+    """One headless run (``run_headless``): its summary and optional per-tick traces."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     import numpy as np
 
@@ -60,20 +79,18 @@ def run_once(config: str, overrides: list[str], duration: float, trace: bool = F
             row += [st.get("cop_x", math.nan), st.get("cop_y", math.nan), st.get("normal_force", math.nan), st.get("friction_ratio", math.nan)]
         rows.append(row)
 
-    s = run_headless(load_scenario(config, overrides), until=duration, on_tick=record if trace else None).to_json()
-    if trace:
-        s["_trace"] = np.array(rows)
-    return s
+    summary = run_headless(load_scenario(config, overrides), until=duration, on_tick=record if trace else None)
+    return Result(summary, trace=np.array(rows) if trace else None)
 
 
-def _worker(args: tuple[str, list[str], float, bool]) -> dict[str, Any]:
+def _worker(args: tuple[str, list[str], float, bool]) -> Result:
     try:
         return run_once(*args)
     except Exception as exc:  # a config error must not kill a sweep
-        return {"error": f"{type(exc).__name__}: {exc}", "fell": True, "overrides": args[1]}
+        return Result(None, error=f"{type(exc).__name__}: {exc}")
 
 
-def run_many(jobs: list[tuple[str, list[str], float, bool]], n: int = 2) -> list[dict[str, Any]]:
+def run_many(jobs: list[tuple[str, list[str], float, bool]], n: int = 2) -> list[Result]:
     if n <= 1 or len(jobs) == 1:
         return [_worker(j) for j in jobs]
     with mp.get_context("fork").Pool(n, maxtasksperchild=4) as pool:
@@ -81,62 +98,62 @@ def run_many(jobs: list[tuple[str, list[str], float, bool]], n: int = 2) -> list
 
 
 # -------------------------------------------------------------------------------------- metrics
-def brief(s: dict[str, Any]) -> dict[str, Any]:
+def brief(r: Result) -> dict[str, Any]:
     """The fields that matter, compact (mm, s)."""
-    if "error" in s:
-        return {"error": s["error"]}
-    c = s.get("contacts", {})
-    fr = s.get("friction_ratio_max")
+    s = r.summary
+    if s is None:
+        return {"error": r.error}
+    fr = s.friction_ratio_max  # None when unbounded
     out = {
-        "fell": s["fell"],
-        "t": s["sim_time"],
-        "com_max_mm": None if s["com_error_max"] is None else round(1e3 * s["com_error_max"], 1),
-        "peaks_mm": [round(1e3 * p["com_error_peak"], 1) for p in s["push_recovery"]],
-        "settle_s": [None if p["settle_time"] is None else round(p["settle_time"], 2) for p in s["push_recovery"]],
-        "cop_min_mm": {k[0]: None if v["cop_margin_min"] is None else round(1e3 * v["cop_margin_min"], 1) for k, v in c.items()},
-        "lifted": {k[0]: v["lifted_ticks"] for k, v in c.items()},
-        "fric": None if fr is None or fr > 1e300 else round(fr, 3),
-        "final_mm": None if s["com_error_final"] is None else round(1e3 * s["com_error_final"], 2),
-        "qp_fail": s["qp_failures"],
+        "fell": s.fell,
+        "t": s.sim_time,
+        "com_max_mm": None if s.com_error_max is None else round(1e3 * s.com_error_max, 1),
+        "peaks_mm": [round(1e3 * p.com_error_peak, 1) for p in s.push_recovery],
+        "settle_s": [None if p.settle_time is None else round(p.settle_time, 2) for p in s.push_recovery],
+        "cop_min_mm": {k[0]: None if v.cop_margin_min is None else round(1e3 * v.cop_margin_min, 1) for k, v in s.contacts.items()},
+        "lifted": {k[0]: v.lifted_ticks for k, v in s.contacts.items()},
+        "fric": None if fr is None else round(fr, 3),
+        "final_mm": None if s.com_error_final is None else round(1e3 * s.com_error_final, 2),
+        "qp_fail": s.qp_failures,
     }
-    if s["fell"]:
-        out["status"] = s["status"]
+    if s.fell:
+        out["status"] = s.status
     return out
 
 
 WEIGHTS = {"settle": 10.0, "lift": 3.0, "fric": 100.0, "cop": 2.0}  # see score(); --weights overrides
 
 
-def score(s: dict[str, Any], n_pushes: int = 3) -> float:
+def score(r: Result, n_pushes: int = 3) -> float:
     """Lower is better: sum of push peaks [mm] + settle [s]: 2 per s and ``settle`` per s past 2 s
     (never settling counts 3 s) + ``lift`` per lifted tick + ``fric`` per unit of friction ratio
     over 0.3 (50 if unbounded) + ``cop`` per mm of CoP margin under 5 mm; a fall scores 1e6."""
     w = WEIGHTS
-    if "error" in s or s["fell"]:
+    s = r.summary
+    if s is None or s.fell:
         return 1e6
-    pr = s["push_recovery"]
-    J = sum(1e3 * p["com_error_peak"] for p in pr)
+    pr = s.push_recovery
+    J = sum(1e3 * p.com_error_peak for p in pr)
     for p in pr:
-        st = p["settle_time"]
+        st = p.settle_time
         J += w["settle"] * (3.0 if st is None else max(0.0, st - 2.0)) + 2.0 * (3.0 if st is None else st)
     J += 100.0 * (n_pushes - len(pr))
-    for v in s["contacts"].values():
-        m = v["cop_margin_min"]
+    for v in s.contacts.values():
+        m = v.cop_margin_min
         if m is not None and m < 0.005:
             J += w["cop"] * 1e3 * (0.005 - m)
-        J += w["lift"] * v["lifted_ticks"]
-    fr = s.get("friction_ratio_max")
+        J += w["lift"] * v.lifted_ticks
+    fr = s.friction_ratio_max  # None when unbounded
     if fr is None or fr > 0.3:
-        J += 50.0 if fr is None or fr > 1e300 else w["fric"] * (fr - 0.3)
+        J += 50.0 if fr is None else w["fric"] * (fr - 0.3)
     return J
 
 
-def clean(s: dict[str, Any], limit: float = 0.02) -> bool:
-    if "error" in s or s["fell"] or s["com_error_max"] is None:
+def clean(r: Result, limit: float = 0.02) -> bool:
+    s = r.summary
+    if s is None or s.fell or s.com_error_max is None or s.com_error_max > limit:
         return False
-    if s["com_error_max"] > limit:
-        return False
-    return all(v["cop_margin_min"] is not None and v["cop_margin_min"] > 0 and v["lifted_ticks"] == 0 for v in s["contacts"].values())
+    return all(v.cop_margin_min is not None and v.cop_margin_min > 0 and v.lifted_ticks == 0 for v in s.contacts.values())
 
 
 # ---------------------------------------------------------------------------------------- CLI
@@ -173,15 +190,15 @@ def _first_body(config: str, overrides: list[str]) -> str:
 
 
 def cmd_eval(a: argparse.Namespace) -> None:
-    s = run_many([(a.config, a.set, a.duration, bool(a.trace))], 1)[0]
-    if a.trace and "_trace" in s:
+    r = run_many([(a.config, a.set, a.duration, bool(a.trace))], 1)[0]
+    if a.trace and r.trace is not None:
         import numpy as np
 
-        np.save(a.trace, s.pop("_trace"))
-    if a.json:
-        Path(a.json).write_text(json.dumps(s, indent=1, default=float))
-    b = brief(s)
-    b["score"] = round(score(s), 1)
+        np.save(a.trace, r.trace)
+    if a.json and r.summary is not None:
+        Path(a.json).write_text(r.summary.dumps() + "\n")
+    b = brief(r)
+    b["score"] = round(score(r), 1)
     print(json.dumps(b))
 
 
@@ -206,7 +223,7 @@ def cmd_sweep(a: argparse.Namespace) -> None:
 def cmd_bisect(a: argparse.Namespace) -> None:
     body = a.body or _first_body(a.config, a.set)
     crits = ("survive", "clean") if a.criterion == "both" else (a.criterion,)
-    cache: dict[float, dict[str, Any]] = {}
+    cache: dict[float, Result] = {}
 
     def probe(ms: list[float]) -> None:
         todo = [m for m in ms if m not in cache]
@@ -214,11 +231,11 @@ def cmd_bisect(a: argparse.Namespace) -> None:
         for m, s in zip(todo, res):
             cache[m] = s
             b = brief(s)
-            print(json.dumps({"dir": a.dir, "N": m, "survive": not s["fell"], "clean": clean(s), **b}), flush=True)
+            print(json.dumps({"dir": a.dir, "N": m, "survive": s.ok, "clean": clean(s), **b}), flush=True)
 
     out = {}
     for crit in crits:
-        ok = (lambda s: not s["fell"]) if crit == "survive" else clean
+        ok = (lambda r: r.ok) if crit == "survive" else clean
         lo, hi = a.lo, a.hi
         probe([lo, hi])
         if not ok(cache[lo]):
@@ -482,7 +499,7 @@ def cmd_descent(a: argparse.Namespace) -> None:
     modes = a.modes.split(",")
     mode_weight = {"position": 1.0, "torque": a.torque_weight}
 
-    def evaluate(pts: list[dict[str, Any]]) -> list[tuple[float, dict[str, Any]]]:
+    def evaluate(pts: list[dict[str, Any]]) -> list[tuple[float, Result]]:
         """Score = sum over ``--modes`` (torque weighted by ``--torque-weight``); the brief is the first mode's."""
         jobs = [(a.config, a.set + [f"{_expand(k, a.state)}={v}" for k, v in pt.items()] + [f"simulation.control_mode={m}"], a.duration, False)
                 for pt in pts for m in modes]
@@ -491,14 +508,12 @@ def cmd_descent(a: argparse.Namespace) -> None:
         for i in range(len(pts)):
             group = res[i * len(modes):(i + 1) * len(modes)]
             total = sum(mode_weight[m] * score(s) if score(s) < 1e6 else 1e6 for m, s in zip(modes, group))
-            s0 = dict(group[0])
-            if len(modes) > 1:
-                s0["_other"] = {m: brief(s) for m, s in zip(modes[1:], group[1:])}
+            s0 = replace(group[0], other={m: brief(s) for m, s in zip(modes[1:], group[1:])})
             out.append((total, s0))
         return out
 
     best_score, best_s = evaluate([point])[0]
-    print(json.dumps({"start": point, "score": round(best_score, 1), **brief(best_s), **({"other": best_s["_other"]} if "_other" in best_s else {})}), flush=True)
+    print(json.dumps({"start": point, "score": round(best_score, 1), **brief(best_s), **({"other": best_s.other} if best_s.other else {})}), flush=True)
     for sweep in range(a.n):
         changed = False
         for k in names:
@@ -517,7 +532,7 @@ def cmd_descent(a: argparse.Namespace) -> None:
             pts = [{**point, k: c} for c in cands]
             results = evaluate(pts)
             for c, (sc, s) in zip(cands, results):
-                print(json.dumps({"try": {k: c}, "score": round(sc, 1), **brief(s), **({"other": s["_other"]} if "_other" in s else {})}), flush=True)
+                print(json.dumps({"try": {k: c}, "score": round(sc, 1), **brief(s), **({"other": s.other} if s.other else {})}), flush=True)
             j = min(range(len(results)), key=lambda i: results[i][0])
             if results[j][0] < best_score - a.tol_score:
                 best_score, best_s = results[j]
@@ -570,7 +585,7 @@ def cmd_robust(a: argparse.Namespace) -> None:
         if label != "nominal" and (worst is None or sc_ > worst[0]):
             worst = (sc_, label)
     print("WORST", json.dumps({"variant": worst[1] if worst else None, "score": round(worst[0], 1) if worst else None,
-                               "falls": sum(1 for s in res if s.get("fell", True))}))
+                               "falls": sum(not r.ok for r in res)}))
 
 
 def main() -> None:
