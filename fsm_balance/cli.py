@@ -1,27 +1,50 @@
-"""``fsm-balance``: run scenarios, check them, reproduce the thesis' reduced-model demo, compare
-controllers, and turn run logs into reports.
+"""``fsm-balance``: run scenarios, check them, write their JSON Schema, reproduce the thesis'
+reduced-model demo, compare controllers, and turn run logs into reports.
 
 Exit status: 0 normal end (or stopped by SIGINT/SIGTERM), 2 bad input (configuration errors and
 unwritable output paths, before any physics: file:line or the flag, and the fix), 3 fall or
 divergence, 4 a fault while running (the summary and the log are still written), 1 anything
-unexpected.
+unexpected, 130 interrupted (Ctrl-C) before the run started.
 """
 
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import logging
+import math
 import sys
 from pathlib import Path
 
 from fsm_balance.errors import EXIT_BAD_INPUT, EXIT_FAULT, EXIT_OK, FsmBalanceError, RuntimeFault
+
+EXIT_INTERRUPTED = 130  # Ctrl-C before a run started (128 + SIGINT)
 
 
 def _add_config_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("config", type=Path, help="scenario YAML file")
     p.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE",
                    help="override any key (dotted path; value parsed as YAML), e.g. --set solver.backend=placo")
+
+
+def _seconds(text: str) -> float:
+    """A positive, finite number of seconds (``--duration``)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number of seconds, got '{text}'") from None
+    if not math.isfinite(value) or value <= 0.0:
+        raise argparse.ArgumentTypeError(f"must be a positive, finite number of seconds, got {text}")
+    return value
+
+
+# Subcommands with their own argument parser: ``fsm-balance compare --help`` shows compare's options.
+_DELEGATED = {
+    "reduced-demo": ("fsm_balance.compliance.demo", "thesis §3.2.2 on the nonlinear reduced model"),
+    "compare": ("fsm_balance.control.compare", "compliant vs rigid-contact stabilizer over a ladder of pushes"),
+    "report": ("fsm_balance.log.report", "thesis-style figures and a markdown summary from a .rrd log"),
+}
 
 
 def _parser() -> argparse.ArgumentParser:
@@ -32,7 +55,7 @@ def _parser() -> argparse.ArgumentParser:
     run = sub.add_parser("run", help="run a scenario (panel in the browser unless --headless)")
     _add_config_args(run)
     run.add_argument("--headless", action="store_true", help="no panel; run as fast as possible")
-    run.add_argument("--duration", type=float, default=None, metavar="S",
+    run.add_argument("--duration", type=_seconds, default=None, metavar="S",
                      help="simulated seconds (default: headless until the FSM ends and the scripted pushes are over, plus 3 s; with the panel, until Ctrl-C)")
     run.add_argument("--summary", type=Path, default=None, metavar="PATH", help="write the summary JSON here (on every ending; if it cannot be written at the end: <temp dir>/fsm-balance-<scenario>-<pid>.summary.json)")
     run.add_argument("--log", type=Path, default=None, metavar="PATH", help="rerun .rrd log path (default: runs/<scenario>-<time>.rrd)")
@@ -42,25 +65,42 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--realtime", dest="realtime", action="store_true", default=None, help="pace the loop to real time (default with the panel)")
     run.add_argument("--no-realtime", dest="realtime", action="store_false", help="run as fast as possible even with the panel")
 
-    check = sub.add_parser("check", help="validate a scenario without running it")
+    check = sub.add_parser("check", help="validate a scenario (every robots:/control_modes: section too) without running it")
     _add_config_args(check)
 
-    demo = sub.add_parser("reduced-demo", help="thesis §3.2.2 on the nonlinear reduced model", add_help=False)
-    demo.add_argument("args", nargs=argparse.REMAINDER)
+    schema = sub.add_parser("schema", help="print the JSON Schema of scenario files (for yaml-language-server and editors)")
+    schema.add_argument("--robot", default=None, help="enumerate this robot's surfaces, bodies and joints")
+    schema.add_argument("--states-path", dest="states_paths", action="append", type=Path, default=[], metavar="DIR",
+                        help="a plugin folder of states (like StatesPaths); repeatable")
+    schema.add_argument("--tasks-path", dest="tasks_paths", action="append", type=Path, default=[], metavar="DIR",
+                        help="a plugin folder of tasks (like TasksPaths); repeatable")
+    schema.add_argument("--out", type=Path, default=None, metavar="PATH", help="write it here instead of printing it")
 
-    compare = sub.add_parser("compare", help="compliant vs rigid-contact stabilizer over a ladder of pushes")
-    compare.add_argument("args", nargs=argparse.REMAINDER)
-
-    report = sub.add_parser("report", help="thesis-style figures and a markdown summary from a .rrd log")
-    report.add_argument("args", nargs=argparse.REMAINDER)
+    for name, (_module, text) in _DELEGATED.items():
+        sub.add_parser(name, help=f"{text} (see: fsm-balance {name} --help)", add_help=False)
     return parser
 
 
 def _cmd_check(args: argparse.Namespace) -> int:
-    from fsm_balance.config.loader import describe, load_scenario
+    from fsm_balance.config.loader import describe, load_every_variant
 
-    scenario = load_scenario(args.config, args.overrides)
-    print(json.dumps(describe(scenario), indent=2))
+    variants = load_every_variant(args.config, args.overrides)
+    report = describe(variants.scenarios[0])
+    report["variants_checked"] = [[s.module.name, s.config.simulation.control_mode] for s in variants.scenarios]
+    report["not_checked"] = variants.skipped
+    print(json.dumps(report, indent=2))
+    return EXIT_OK
+
+
+def _cmd_schema(args: argparse.Namespace) -> int:
+    from fsm_balance.config.scenario_schema import scenario_schema, schema_text
+
+    text = schema_text(scenario_schema(robot=args.robot, states_paths=args.states_paths, tasks_paths=args.tasks_paths))
+    if args.out is None:
+        sys.stdout.write(text)
+    else:
+        args.out.write_text(text)
+        print(f"schema written to {args.out}", file=sys.stderr)
     return EXIT_OK
 
 
@@ -84,11 +124,25 @@ def _cmd_run(args: argparse.Namespace) -> int:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    parser = _parser()
-    if argv and argv[0] == "reduced-demo":
-        from fsm_balance.compliance.demo import main as demo_main
+    try:
+        return _main(argv)
+    except KeyboardInterrupt:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
+        print("interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
 
-        return demo_main(argv[1:])
+
+def _main(argv: list[str]) -> int:
+    parser = _parser()
+    if argv and argv[0] in _DELEGATED:
+        module = importlib.import_module(_DELEGATED[argv[0]][0])
+        try:
+            return int(module.main(argv[1:]))
+        except RuntimeFault as exc:
+            print(f"error: fault while running: {exc}", file=sys.stderr)
+            return EXIT_FAULT
+        except FsmBalanceError as exc:
+            print(f"error: {exc}", file=sys.stderr)
+            return EXIT_BAD_INPUT
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="%(levelname)s %(name)s: %(message)s")
     try:
@@ -96,14 +150,8 @@ def main(argv: list[str] | None = None) -> int:
             return _cmd_check(args)
         if args.command == "run":
             return _cmd_run(args)
-        if args.command == "compare":
-            from fsm_balance.control.compare import main as compare_main
-
-            return compare_main(args.args)
-        if args.command == "report":
-            from fsm_balance.log.report import main as report_main
-
-            return report_main(args.args)
+        if args.command == "schema":
+            return _cmd_schema(args)
     except RuntimeFault as exc:
         print(f"error: fault while running: {exc}", file=sys.stderr)
         return EXIT_FAULT
