@@ -1,0 +1,89 @@
+"""``fsm-balance sweep``: validate, plan, run on the executor into DIR/rows.jsonl, print the
+table, draw DIR/*.png.
+
+Figures: a robustness map of the metric over the first varying numeric axis (one line per
+combination of the others), and a heat map over the first two varying axes.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from fsm_balance.config.loader import load_scenario
+from fsm_balance.control.compare import DEFAULT_PUSH_AT
+from fsm_balance.errors import ConfigError, Mark
+from fsm_balance.sweep.executors import make_executor
+from fsm_balance.sweep.figures import file_name, heat_map, robustness_map
+from fsm_balance.sweep.grid import Axis, parse_grid
+from fsm_balance.sweep.metrics import SCALARS
+from fsm_balance.sweep.plan import Plan, format_records
+from fsm_balance.sweep.schedule import run_jobs
+from fsm_balance.sweep.search import parse_ladders
+from fsm_balance.sweep.store import Store
+
+EXIT_OK = 0
+EXIT_INTERRUPTED = 130
+
+
+def build_plan(args: argparse.Namespace) -> Plan:
+    """Check the scenario with the common ``--set`` and parse the axes (before any physics)."""
+    base = load_scenario(args.config, args.overrides)
+    axes = tuple(parse_grid(g) for g in args.grid)
+    names = [a.name for a in axes]
+    if len(set(names)) != len(names):
+        raise ConfigError("each key may be swept by one --grid only", mark=Mark("--grid", 0))
+    ladders = ()
+    duration = args.duration
+    if args.push_ladder is not None:
+        body = args.body or base.module.config.torso_body
+        scripted = base.config.perturbations
+        at = args.push_at if args.push_at is not None else (scripted[0].at if scripted else DEFAULT_PUSH_AT)
+        if not args.push_duration > 0 or not args.tail > 0:
+            raise ConfigError("--push-duration and --tail must be > 0", mark=Mark("--push-ladder", 0))
+        ladders = tuple(parse_ladders(args.directions, args.push_ladder, body, float(at), args.push_duration, args.search))
+        if duration is None:
+            duration = float(at) + args.push_duration + args.tail
+    if args.timeout is not None and not args.timeout > 0:
+        raise ConfigError("must be > 0", mark=Mark("--timeout", 0))
+    if args.metric is not None and args.metric not in (*SCALARS, "push_limit"):
+        raise ConfigError(f"unknown metric '{args.metric}' ({', '.join((*SCALARS, 'push_limit'))})", mark=Mark("--metric", 0))
+    return Plan(str(args.config), tuple(args.overrides), duration, args.timeout, axes, ladders, args.criterion)
+
+
+def draw(plan: Plan, records: list[dict], out: Path, metric: str) -> list[Path]:
+    """The figures of a finished sweep (see the module docstring)."""
+    axes = plan.figure_axes()
+    paths = []
+    numeric = [a for a in axes if a.numeric()]
+    if numeric or axes:
+        x: Axis = (numeric or axes)[0]
+        paths.append(robustness_map(records, axes, x, metric, out / file_name("map", x.name)))
+    if len(axes) >= 2:
+        paths.append(heat_map(records, axes[0], axes[1], metric, out / file_name("heat", axes[0].name, axes[1].name)))
+    return paths
+
+
+def main_sweep(args: argparse.Namespace) -> int:
+    plan = build_plan(args)
+    executor = make_executor(args.jobs, args.ray)
+    store = Store(args.out, retry_errors=args.retry_errors)
+    jobs, expected = plan.jobs()
+    print(f"sweep: {len(plan.cases())} cases, about {expected} runs, {executor.workers} workers -> {store.path}", file=sys.stderr)
+    try:
+        rows = run_jobs(jobs, executor, store, expected)
+    except KeyboardInterrupt:
+        print(f"interrupted: the finished rows are kept in {store.path}; run the same command again to resume", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    finally:
+        executor.close()
+    records = plan.records(rows)
+    limits = bool(plan.ladders) and plan.ladders[0].search != "all"
+    print(format_records(records, plan.figure_axes(), limits))
+    metric = args.metric or ("push_limit" if limits else "com_error_max")
+    for path in draw(plan, records, args.out, metric):
+        print(f"figure: {path}")
+    failed = sum(1 for r in rows for x in r if "error" in x)
+    print(f"{sum(len(r) for r in rows)} rows in {store.path}" + (f", {failed} with an error" if failed else ""))
+    return EXIT_OK
