@@ -27,11 +27,9 @@ from __future__ import annotations
 import argparse
 import json
 import math
-import multiprocessing
 import sys
 import time
 from collections.abc import Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from typing import Any
@@ -203,18 +201,9 @@ def run_case(case: Case) -> CaseResult:
             result.runs.append(cache[i])
         return cache[i].survived
 
-    if case.search == "linear":
-        for i in range(len(ladder)):
-            if not outcome(i):
-                break
-    else:
-        lo, hi = -1, len(ladder)  # invariant: rung lo survived (or lo = -1), rung hi failed (or hi = n)
-        while hi - lo > 1:
-            mid = (lo + hi) // 2
-            if outcome(mid):
-                lo = mid
-            else:
-                hi = mid
+    from fsm_balance.sweep.search import drive, ladder_search  # the sweep's walk (it imports this module)
+
+    drive(ladder_search(len(ladder), case.search), outcome)
     survived = [i for i, r in cache.items() if r.survived]
     failed = [i for i, r in cache.items() if not r.survived]
     result.max_survived = ladder[max(survived)] if survived else None
@@ -278,6 +267,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--criterion", choices=tuple(CRITERIA), default="contact",
                    help="contact: no fall, soles loaded, CoPs inside (default); fall: no fall only")
     p.add_argument("--jobs", type=int, default=1, metavar="N", help="parallel processes (default 1)")
+    p.add_argument("--ray", default=None, metavar="auto|ADDRESS", help="run the cases on Ray (as fsm-balance sweep --ray)")
     p.add_argument("--json", type=Path, default=None, metavar="PATH", help="write every run's numbers here")
     return p
 
@@ -338,14 +328,16 @@ def main(argv: list[str] | None = None) -> int:
         print(f"[{finished}/{len(cases)}] {r.controller} {r.floor} {r.direction}: survived {best} ({len(r.runs)} runs, "
               f"{time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
 
-    if args.jobs > 1 and len(cases) > 1:
-        with ProcessPoolExecutor(max_workers=min(args.jobs, len(cases)), mp_context=multiprocessing.get_context("spawn")) as pool:
-            futures = {pool.submit(run_case, c): i for i, c in enumerate(cases)}
-            for future in as_completed(futures):
-                done(futures[future], future.result())
-    else:
+    from fsm_balance.sweep.executors import make_executor
+
+    executor = make_executor(min(args.jobs, len(cases)), args.ray)
+    try:
         for i, c in enumerate(cases):
-            done(i, run_case(c))
+            executor.submit(run_case, c, i)
+        while executor.pending():
+            done(*executor.next_done())
+    finally:
+        executor.close()
     wall = time.perf_counter() - wall0
     finished = [r for r in results if r is not None]
     print(format_table(finished, cases))

@@ -15,7 +15,6 @@ one CPU.
 from __future__ import annotations
 
 import os
-import signal
 from collections import deque
 from collections.abc import Callable
 from concurrent.futures import FIRST_COMPLETED, Future, ProcessPoolExecutor, wait
@@ -62,8 +61,8 @@ class InlineExecutor:
 
 
 def _init_worker() -> None:
-    """Pool workers ignore Ctrl-C: the runs' own children stop on it and the parent cancels."""
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    """One BLAS thread per worker (the workers are the parallelism). Ctrl-C reaches the workers
+    too: their current task ends with KeyboardInterrupt and the parent cancels the queue."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 
