@@ -14,6 +14,7 @@ A record is one sweep result: ``{"levels": {axis name: Level}, metric: value, ..
 from __future__ import annotations
 
 import math
+import re
 from collections import defaultdict
 from pathlib import Path
 from typing import Any
@@ -120,5 +121,6 @@ def heat_map(records: list[Record], x: Axis, y: Axis, metric: str, path: Path) -
 
 
 def file_name(*parts: str) -> str:
-    """A file name from axis names (dots and slashes become underscores)."""
-    return "_".join(p.replace("/", "_").replace(".", "_").replace(" ", "_") for p in parts) + ".png"
+    """A file name from axis names (each run of other characters than letters, digits and ``-``
+    becomes one underscore)."""
+    return "_".join(re.sub(r"[^A-Za-z0-9-]+", "_", p).strip("_") for p in parts) + ".png"
