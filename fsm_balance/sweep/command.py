@@ -1,8 +1,8 @@
 """``fsm-balance sweep``: validate, plan, run on the executor into DIR/rows.jsonl, print the
 table, draw DIR/*.png.
 
-Figures: a robustness map of the metric over the first varying numeric axis (one line per
-combination of the others), and a heat map over the first two varying axes.
+Figures: a robustness map of the metric over the varying numeric axis with the most levels (one
+line per combination of the others), and a heat map over the first two varying axes.
 """
 
 from __future__ import annotations
@@ -58,7 +58,7 @@ def draw(plan: Plan, records: list[dict], out: Path, metric: str) -> list[Path]:
     paths = []
     numeric = [a for a in axes if a.numeric()]
     if numeric or axes:
-        x: Axis = (numeric or axes)[0]
+        x: Axis = max(numeric or axes, key=lambda a: len(a.levels))  # the finest axis (the first of equals)
         paths.append(robustness_map(records, axes, x, metric, out / file_name("map", x.name)))
     if len(axes) >= 2:
         paths.append(heat_map(records, axes[0], axes[1], metric, out / file_name("heat", axes[0].name, axes[1].name)))

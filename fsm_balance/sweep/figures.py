@@ -8,7 +8,7 @@ A record is one sweep result: ``{"levels": {axis name: Level}, metric: value, ..
   run) with a grey bar at the bottom.
 - :func:`heat_map`: the metric over two axes; when other axes vary too, each cell shows the
   worst value over them (largest, or smallest for a margin / a push limit); cells with a fall are
-  crossed.
+  labelled "fell".
 """
 
 from __future__ import annotations
@@ -103,12 +103,12 @@ def heat_map(records: list[Record], x: Axis, y: Axis, metric: str, path: Path) -
             grid[i, j] = v * scale if math.isnan(grid[i, j]) else worst(grid[i, j], v * scale)
         fell[i, j] |= bool(r.get("fell"))
     fig, ax = plt.subplots(figsize=(1.2 + 0.9 * len(x.levels), 1.2 + 0.6 * len(y.levels)))
-    image = ax.imshow(grid, origin="lower", aspect="auto", cmap="viridis_r" if metric not in LOWER_IS_WORSE else "viridis")
+    image = ax.imshow(grid, origin="lower", aspect="auto", cmap="YlOrRd_r" if metric in LOWER_IS_WORSE else "YlOrRd")
     fig.colorbar(image, ax=ax, label=label)
     for i in range(grid.shape[0]):
         for j in range(grid.shape[1]):
             text = "fell" if fell[i, j] else ("-" if math.isnan(grid[i, j]) else f"{grid[i, j]:.3g}")
-            ax.text(j, i, text, ha="center", va="center", fontsize=7, color="red" if fell[i, j] else "white")
+            ax.text(j, i, text, ha="center", va="center", fontsize=7, fontweight="bold" if fell[i, j] else "normal")
     ax.set_xticks(range(len(x.levels)), [lv.label for lv in x.levels], rotation=45, ha="right", fontsize=7)
     ax.set_yticks(range(len(y.levels)), [lv.label for lv in y.levels], fontsize=7)
     ax.set_xlabel(x.name)

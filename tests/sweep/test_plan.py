@@ -71,4 +71,4 @@ def test_search_all_runs_every_rung_as_an_axis(tmp_path: Path) -> None:
     fell = {r["levels"][PUSH_AXIS].value for r in records if r["fell"] and r["levels"]["k"].label == "1"}
     assert fell == {125.0 + 25.0 * i for i in range(8)}
     paths = draw(plan, records, tmp_path, "com_error_max")
-    assert [p.name for p in paths] == ["map_k.png", "heat_k_push_N.png"]
+    assert [p.name for p in paths] == ["map_push_N.png", "heat_k_push_N.png"]
