@@ -44,6 +44,8 @@ def add_parsers(sub: Any) -> None:
     _common(sweep)
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=VALUES",
                        help="an axis: KEY=V1,V2,... | KEY=lo:hi:step | KEY=log:lo:hi:n (repeat for more axes, crossed)")
+    sweep.add_argument("--floor", default=None, metavar="rigid,pads",
+                       help="an axis of floors (as fsm-balance compare: pads keep the scenario's gains, else 2e4,500,1500,7)")
     sweep.add_argument("--out", type=Path, required=True, metavar="DIR", help="DIR/rows.jsonl and DIR/*.png")
     sweep.add_argument("--push-ladder", default=None, metavar="LADDER",
                        help="replace the scripted pushes by one push per rung [N]: start:stop:step or a comma list")

@@ -2,7 +2,7 @@
 table, draw DIR/*.png.
 
 Figures: a robustness map of the metric over the varying numeric axis with the most levels (one
-line per combination of the others), and a heat map over the first two varying axes.
+line per combination of the others), and a heat map over the two axes with the most levels.
 """
 
 from __future__ import annotations
@@ -11,12 +11,12 @@ import argparse
 import sys
 from pathlib import Path
 
-from fsm_balance.config.loader import load_scenario
-from fsm_balance.control.compare import DEFAULT_PUSH_AT
+from fsm_balance.config.loader import Scenario, load_scenario
+from fsm_balance.control.compare import DEFAULT_PUSH_AT, floor_overrides
 from fsm_balance.errors import ConfigError, Mark
 from fsm_balance.sweep.executors import make_executor
 from fsm_balance.sweep.figures import file_name, heat_map, robustness_map
-from fsm_balance.sweep.grid import Axis, parse_grid
+from fsm_balance.sweep.grid import Axis, Level, parse_grid
 from fsm_balance.sweep.metrics import SCALARS
 from fsm_balance.sweep.plan import Plan, format_records
 from fsm_balance.sweep.schedule import run_jobs
@@ -31,6 +31,8 @@ def build_plan(args: argparse.Namespace) -> Plan:
     """Check the scenario with the common ``--set`` and parse the axes (before any physics)."""
     base = load_scenario(args.config, args.overrides)
     axes = tuple(parse_grid(g) for g in args.grid)
+    if args.floor is not None:
+        axes = (*axes, floor_axis(base, args.floor))
     names = [a.name for a in axes]
     if len(set(names)) != len(names):
         raise ConfigError("each key may be swept by one --grid only", mark=Mark("--grid", 0))
@@ -52,6 +54,15 @@ def build_plan(args: argparse.Namespace) -> Plan:
     return Plan(str(args.config), tuple(args.overrides), duration, args.timeout, axes, ladders, args.criterion)
 
 
+def floor_axis(base: Scenario, floors: str) -> Axis:
+    """``--floor rigid,pads``: one level per floor, each its ``compare`` floor overrides (the pads
+    take the scenario's own gains when it stands on pads, else compare's defaults)."""
+    names = [f.strip() for f in floors.split(",") if f.strip()]
+    if not names:
+        raise ConfigError("give rigid and/or pads", mark=Mark("--floor", 0))
+    return Axis("floor", tuple(Level(f, tuple(floor_overrides(base, f, None))) for f in names))
+
+
 def draw(plan: Plan, records: list[dict], out: Path, metric: str) -> list[Path]:
     """The figures of a finished sweep (see the module docstring)."""
     axes = plan.figure_axes()
@@ -61,7 +72,8 @@ def draw(plan: Plan, records: list[dict], out: Path, metric: str) -> list[Path]:
         x: Axis = max(numeric or axes, key=lambda a: len(a.levels))  # the finest axis (the first of equals)
         paths.append(robustness_map(records, axes, x, metric, out / file_name("map", x.name)))
     if len(axes) >= 2:
-        paths.append(heat_map(records, axes[0], axes[1], metric, out / file_name("heat", axes[0].name, axes[1].name)))
+        finest = sorted(sorted(axes, key=lambda a: -len(a.levels))[:2], key=axes.index)
+        paths.append(heat_map(records, finest[0], finest[1], metric, out / file_name("heat", finest[0].name, finest[1].name)))
     return paths
 
 
@@ -80,7 +92,7 @@ def main_sweep(args: argparse.Namespace) -> int:
         executor.close()
     records = plan.records(rows)
     limits = bool(plan.ladders) and plan.ladders[0].search != "all"
-    print(format_records(records, plan.figure_axes(), limits))
+    print(format_records(records, plan.table_axes(), limits))
     metric = args.metric or ("push_limit" if limits else "com_error_max")
     for path in draw(plan, records, args.out, metric):
         print(f"figure: {path}")

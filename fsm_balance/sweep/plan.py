@@ -49,15 +49,18 @@ class Plan:
         jobs = [point_job(self.spec(p)) if lad is None else ladder_job(self.spec(p), lad, self.criterion) for p, lad in cases]
         return jobs, sum(job_runs(lad) for _, lad in cases)
 
-    def figure_axes(self) -> list[Axis]:
-        """The axes that vary: grid axes with several levels, the push magnitude, the direction."""
-        axes = [a for a in self.axes if len(a.levels) > 1]
-        if self.ladders and self.ladders[0].search == "all":
-            lad = self.ladders[0]
-            axes.append(Axis(PUSH_AXIS, tuple(Level(f"{m:g}", (), m) for m in lad.magnitudes)))
-        if len(self.ladders) > 1:
+    def table_axes(self) -> list[Axis]:
+        """Every axis of the records: the grid's, then the direction and push magnitude of ladders."""
+        axes = list(self.axes)
+        if self.ladders:
             axes.append(Axis(DIRECTION_AXIS, tuple(Level(lad.direction, ()) for lad in self.ladders)))
+            if self.ladders[0].search == "all":
+                axes.append(Axis(PUSH_AXIS, tuple(Level(f"{m:g}", (), m) for m in self.ladders[0].magnitudes)))
         return axes
+
+    def figure_axes(self) -> list[Axis]:
+        """The axes that vary (more than one level)."""
+        return [a for a in self.table_axes() if len(a.levels) > 1]
 
     def records(self, rows: list[list[Row]]) -> list[Record]:
         """The records of each job's rows (see the module docstring)."""

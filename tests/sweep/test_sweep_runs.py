@@ -4,6 +4,7 @@ a bad value as an error row, a timeout as an error row, identical rows inline / 
 from __future__ import annotations
 
 import json
+import re
 import shlex
 from pathlib import Path
 from typing import Any
@@ -115,3 +116,25 @@ def test_identical_rows_on_ray() -> None:
         assert _rows(RayExecutor("auto")) == _rows(InlineExecutor())
     finally:
         ray.shutdown()
+
+
+def test_a_bisected_ladder_gives_compare_s_table(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    """``compare`` is a preset: the same case as a sweep finds the same limits and numbers."""
+    from fsm_balance.cli import main as cli_main
+
+    scenario = str(ROOT / "tests" / "control" / "rigid_standing.yaml")
+    push = ["--directions", "x", "--push-at", "1.5", "--tail", "1.0", "--criterion", "fall"]
+    assert cli_main(["compare", scenario, "--controllers", "Rigid", "--ladder", "60,1000", "--floor", "rigid",
+                     "--json", str(tmp_path / "cmp.json"), *push]) == 0
+    (case,) = json.loads((tmp_path / "cmp.json").read_text())["cases"]
+    capsys.readouterr()
+    assert main(["sweep", scenario, "--grid", "states.Balance.base=Rigid", "--floor", "rigid", "--push-ladder", "60,1000",
+                 "--search", "bisect", "--jobs", "1", "--out", str(tmp_path / "sweep"), *push]) == 0
+    rows = {json.loads(line)["overrides"][-1]: json.loads(line) for line in (tmp_path / "sweep" / "rows.jsonl").read_text().splitlines()}
+    assert len(rows) == len(case["runs"]) == 2
+    for run, row in zip(case["runs"], sorted(rows.values(), key=lambda r: len(r["overrides"][-1]))):
+        assert row["summary"]["fell"] == run["fell"] and row["summary"]["com_error_max"] == run["com_error_max"]
+        assert row["summary"]["sim_time"] == run["sim_time"]
+    header, _, line, *_ = capsys.readouterr().out.splitlines()
+    assert re.split(r"\s{2,}", header)[:5] == ["states.Balance.base", "floor", "direction", "survived [N]", "failed [N]"]
+    assert line.split()[:5] == ["Rigid", "rigid", "x", f"{case['max_survived']:g}", f"{case['min_failed']:g}"]
