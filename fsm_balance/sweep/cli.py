@@ -1,7 +1,7 @@
 """``fsm-balance sweep`` and ``fsm-balance tune``: argparse wiring.
 
     fsm-balance sweep CONFIG --grid KEY=V1,V2,...|lo:hi:step|log:lo:hi:n [--grid ...] [--set K=V ...]
-                      [--push-ladder 50:400:25 --directions x,-x,y [--search all|bisect|linear]]
+                      [--floor rigid,pads] [--push-ladder 50:400:25 --directions x,-x,y [--search all|bisect|linear]]
                       [--duration S] [--timeout S] [--jobs N | --ray auto|ADDRESS] --out DIR
     fsm-balance tune CONFIG --param KEY=LO:HI[:log] [--param ...] --trials N --storage sqlite:///PATH
                      [--duration S] [--jobs N | --ray auto|ADDRESS] [--set K=V ...]
@@ -21,6 +21,8 @@ from fsm_balance.errors import FsmBalanceError
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
+SAMPLERS = ("tpe", "cmaes", "random")
+PARAM_FORMS = "KEY=LO:HI (uniform), KEY=LO:HI:log (log-uniform) or KEY=V1,V2,... (categorical)"
 
 
 def _common(p: argparse.ArgumentParser) -> None:
@@ -36,10 +38,34 @@ def _common(p: argparse.ArgumentParser) -> None:
                    help="run on Ray: auto (join this machine's cluster or start one) or HOST:PORT of a head node")
 
 
+def _sweep(args: argparse.Namespace) -> int:
+    from fsm_balance.sweep.command import main_sweep  # the heavy imports only when the command runs
+
+    return main_sweep(args)
+
+
+def _tune(args: argparse.Namespace) -> int:
+    from fsm_balance.sweep.tune import main_tune
+
+    return main_tune(args)
+
+
+def _tune_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--param", action="append", default=[], required=True, metavar="KEY=RANGE", help=PARAM_FORMS)
+    p.add_argument("--trials", type=int, required=True, metavar="N", help="total finished trials of the study")
+    p.add_argument("--storage", required=True, metavar="URL", help="Optuna RDB storage, e.g. sqlite:///tune.db")
+    p.add_argument("--study", default=None, metavar="NAME", help="study name (default: tune-<config stem>)")
+    p.add_argument("--sampler", choices=SAMPLERS, default="tpe", help="tpe (default), cmaes (continuous spaces only), random")
+    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
+    p.add_argument("--scenario", action="append", default=[], type=Path, metavar="CONFIG", help="another scenario scored with CONFIG")
+    p.add_argument("--modes", default=None, metavar="M1,M2", help="control modes scored together, e.g. position,torque")
+    p.add_argument("--mode-weight", action="append", default=[], metavar="MODE=W", help="weight of a mode's score (default 1)")
+    p.add_argument("--weights", default=None, metavar="JSON", help="score weights, e.g. '{\"fric\": 20}' (default: fsm_balance/sweep/score.py WEIGHTS)")
+    p.add_argument("--best", type=Path, default=None, metavar="PATH", help="write the best trial's YAML snippet here")
+
+
 def add_parsers(sub: Any) -> None:
     """Register ``sweep`` and ``tune`` on an ``add_subparsers()`` object."""
-    from fsm_balance.sweep import command, tune
-
     sweep = sub.add_parser("sweep", help="run a scenario over a grid of --set values (and push ladders); rows and figures")
     _common(sweep)
     sweep.add_argument("--grid", action="append", default=[], metavar="KEY=VALUES",
@@ -60,12 +86,12 @@ def add_parsers(sub: Any) -> None:
     sweep.add_argument("--tail", type=float, default=3.0, metavar="S", help="simulated time after a ladder's push [s] (default 3)")
     sweep.add_argument("--metric", default=None, help="figure metric (default com_error_max; push_limit for bisected ladders)")
     sweep.add_argument("--retry-errors", action="store_true", help="re-run the rows of DIR that failed")
-    sweep.set_defaults(handler=command.main_sweep)
+    sweep.set_defaults(handler=_sweep)
 
     t = sub.add_parser("tune", help="search --set values for the lowest score with Optuna (SQLite study: stop, resume, share)")
     _common(t)
-    tune.add_arguments(t)
-    t.set_defaults(handler=tune.main_tune)
+    _tune_arguments(t)
+    t.set_defaults(handler=_tune)
 
 
 def main(argv: list[str] | None = None) -> int:

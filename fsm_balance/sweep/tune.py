@@ -37,6 +37,7 @@ import yaml
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.config.yaml_io import parse_yaml, to_plain
 from fsm_balance.errors import ConfigError, Mark
+from fsm_balance.sweep.cli import PARAM_FORMS
 from fsm_balance.sweep.executors import make_executor
 from fsm_balance.sweep.grid import number_text, split_values
 from fsm_balance.sweep.metrics import metrics
@@ -46,8 +47,6 @@ from fsm_balance.sweep.score import FALL, WEIGHTS, row_score
 
 EXIT_OK = 0
 EXIT_INTERRUPTED = 130
-SAMPLERS = ("tpe", "cmaes", "random")
-PARAM_FORMS = "KEY=LO:HI (uniform), KEY=LO:HI:log (log-uniform) or KEY=V1,V2,... (categorical)"
 
 
 @dataclass(frozen=True)
@@ -90,20 +89,6 @@ def parse_param(text: str) -> Param:
     for c in choices:
         parse_yaml(c, f"--param {text}")
     return Param(key, choices=choices)
-
-
-def add_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("--param", action="append", default=[], required=True, metavar="KEY=RANGE", help=PARAM_FORMS)
-    p.add_argument("--trials", type=int, required=True, metavar="N", help="total finished trials of the study")
-    p.add_argument("--storage", required=True, metavar="URL", help="Optuna RDB storage, e.g. sqlite:///tune.db")
-    p.add_argument("--study", default=None, metavar="NAME", help="study name (default: tune-<config stem>)")
-    p.add_argument("--sampler", choices=SAMPLERS, default="tpe", help="tpe (default), cmaes (continuous spaces only), random")
-    p.add_argument("--seed", type=int, default=0, help="sampler seed (default 0)")
-    p.add_argument("--scenario", action="append", default=[], type=Path, metavar="CONFIG", help="another scenario scored with CONFIG")
-    p.add_argument("--modes", default=None, metavar="M1,M2", help="control modes scored together, e.g. position,torque")
-    p.add_argument("--mode-weight", action="append", default=[], metavar="MODE=W", help="weight of a mode's score (default 1)")
-    p.add_argument("--weights", default=None, metavar="JSON", help=f"score weights, e.g. '{{\"fric\": 20}}' (default {json.dumps(WEIGHTS)})")
-    p.add_argument("--best", type=Path, default=None, metavar="PATH", help="write the best trial's YAML snippet here")
 
 
 @dataclass(frozen=True)
