@@ -138,3 +138,14 @@ def test_a_bisected_ladder_gives_compare_s_table(tmp_path: Path, capsys: pytest.
     header, _, line, *_ = capsys.readouterr().out.splitlines()
     assert re.split(r"\s{2,}", header)[:5] == ["states.Balance.base", "floor", "direction", "survived [N]", "failed [N]"]
     assert line.split()[:5] == ["Rigid", "rigid", "x", f"{case['max_survived']:g}", f"{case['min_failed']:g}"]
+
+
+def test_a_crash_is_a_row_with_its_error(tmp_path: Path) -> None:
+    """A run killed by a signal (a plugin aborting the process) costs its row only."""
+    (tmp_path / "crash").mkdir()
+    (tmp_path / "crash" / "boom.py").write_text("import os\n\nos.abort()\n")
+    config = tmp_path / "crash.yaml"
+    config.write_text(Path(CONFIG).read_text() + "StatesPaths: [crash]\n")
+    row = run_spec(RunSpec(str(config), ("timestep=0.005",), DURATION))
+    assert row["error"] == "crashed: exit code -6 (SIGABRT)" and row["summary"] is None
+    assert row["overrides"] == ["timestep=0.005"]
