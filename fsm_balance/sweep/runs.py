@@ -1,7 +1,7 @@
 """One run of a sweep: a frozen :class:`RunSpec` in, a :data:`Row` (a JSON-able dict) out.
 
-A row is ``{"config", "duration", "overrides", "summary", "rerun"}``, plus ``"error"`` when the run
-did not finish: a configuration error, an exception in the loop, a crash of the process (a
+A row is ``{"config", "duration", "overrides", "summary", "rerun"}``, plus ``"error"`` (and the
+last lines of its ``"traceback"`` or stderr) when the run did not finish: a configuration error, an exception in the loop, a crash of the process (a
 signal) or a wall-clock timeout all become a row, never a lost sweep. ``rerun`` is the exact
 ``fsm-balance run`` command line that reproduces the row.
 
@@ -77,6 +77,8 @@ def _child(spec: RunSpec, out: str) -> None:
         summary = _summary(spec.config, list(spec.overrides), spec.duration, Path(out + ".summary"))
         status = str(summary.get("status", ""))
         result = {"summary": summary, **({"error": INTERRUPTED} if status.startswith("stopped by") else {})}
+    except KeyboardInterrupt:  # Ctrl-C reached the loop itself (a loop without a SIGINT handler)
+        result = {"error": INTERRUPTED}
     except BaseException as exc:  # noqa: BLE001 - every failure is a row
         partial = Path(out + ".summary")
         result = {"error": f"{type(exc).__name__}: {exc}",
