@@ -24,6 +24,16 @@ def test_params() -> None:
             parse_param(bad)
 
 
+def test_cmaes_needs_a_continuous_space() -> None:
+    optuna = pytest.importorskip("optuna", reason="Optuna is not installed (pip install -e '.[cluster]')")
+    from fsm_balance.sweep.tune import make_sampler
+
+    continuous = [parse_param("a=0:1"), parse_param("b=1:10:log")]
+    assert isinstance(make_sampler(optuna, "cmaes", continuous, 0), optuna.samplers.CmaEsSampler)
+    with pytest.raises(ConfigError, match="--sampler"):
+        make_sampler(optuna, "cmaes", [*continuous, parse_param("c=x,y")], 0)
+
+
 def test_yaml_snippet_nests_the_dotted_keys() -> None:
     text = yaml_snippet(["states.C.Q.com.position=2.5e6", "states.C.W={force: 0.3}", "states.C.contact_feedback=measured"])
     assert yaml.safe_load(text) == {"states": {"C": {"Q": {"com": {"position": 2.5e6}}, "W": {"force": 0.3},
