@@ -78,6 +78,10 @@ def _parser() -> argparse.ArgumentParser:
 
     for name, (_module, text) in _DELEGATED.items():
         sub.add_parser(name, help=f"{text} (see: fsm-balance {name} --help)", add_help=False)
+
+    from fsm_balance.sweep.cli import add_parsers  # sweep and tune (heavy imports only when they run)
+
+    add_parsers(sub)
     return parser
 
 
@@ -152,6 +156,8 @@ def _main(argv: list[str]) -> int:
             return _cmd_run(args)
         if args.command == "schema":
             return _cmd_schema(args)
+        if args.command in ("sweep", "tune"):
+            return int(args.handler(args))
     except RuntimeFault as exc:
         print(f"error: fault while running: {exc}", file=sys.stderr)
         return EXIT_FAULT
