@@ -12,9 +12,11 @@ next tick drains first, so user actions are ordered and logged like scripted one
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import queue
 import time as _time
+import typing
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -27,7 +29,7 @@ from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
 from fsm_balance.control.metrics import Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
-from fsm_balance.errors import UnknownNameError
+from fsm_balance.errors import ConfigError, UnknownNameError
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.host import FsmHost
 from fsm_balance.fsm.state import ContactSpec
@@ -35,6 +37,7 @@ from fsm_balance.fsm.taskspec import TaskSpec
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.sim.simulator import Simulator
 from fsm_balance.solver.qp import QPSolver
+from fsm_balance.solver.task import Task
 
 log = logging.getLogger("fsm_balance.control")
 
@@ -46,6 +49,14 @@ class Command:
     kind: str  # "push", "next", "force", "interrupt", "set_task", "callback", ...
     data: dict[str, Any]
     apply: Callable[[Controller], None]
+
+
+def _typed_config(cls: type, fields: dict[str, Any]) -> Any:
+    """``cls(**fields)`` with a mapping given for a dataclass-typed field built the same way."""
+    hints = typing.get_type_hints(cls)
+    kwargs = {k: _typed_config(hints[k], v) if isinstance(v, dict) and dataclasses.is_dataclass(hints.get(k)) else v
+              for k, v in fields.items()}
+    return cls(**kwargs)
 
 
 class Controller(FsmHost):
@@ -106,6 +117,19 @@ class Controller(FsmHost):
             raise UnknownNameError("task type", type_name, self.task_registry.names())
         cls = self.task_registry.get(type_name)
         config = build(cls.Config, MarkedMap(raw), mark=MarkedMap().mark, path=name, ctx=self.scenario.ctx)
+        return cls(name, config, self.robot, self)
+
+    def task_of(self, type_name: str, name: str, **fields: Any) -> Task:
+        """A task of ``type_name`` from its typed ``Config`` fields (Python names, typed values; a
+        nested config as a keyword mapping of its own fields): no YAML re-parsing. The config's
+        cross-field check (``__check__``) runs; single-field checks are the caller's (its own
+        validated config)."""
+        if type_name not in self.task_registry:
+            raise UnknownNameError("task type", type_name, self.task_registry.names())
+        cls = self.task_registry.get(type_name)
+        config = _typed_config(cls.Config, fields)
+        for field_name, message in getattr(config, "__check__", lambda: [])():
+            raise ConfigError(message, path=f"{name}.{field_name}")
         return cls(name, config, self.robot, self)
 
     def make_task(self, name: str, spec: TaskSpec) -> Any:
