@@ -3,16 +3,17 @@
 from __future__ import annotations
 
 import math
-import sys
 from pathlib import Path
 from types import ModuleType
 
 import numpy as np
 import pytest
 
+import fsm_balance.balance as balance_components
+from fsm_balance.balance.stabilizer_config import FDQPWeights
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.errors import ConfigError
-from fsm_balance.plugins import load_registry
+from fsm_balance.mechanics import zmp as zmp_of
 
 SCENARIO = Path(__file__).with_name("rigid_standing.yaml")
 MASS = 62.4  # [kg] about JVRC-1's
@@ -20,9 +21,8 @@ MASS = 62.4  # [kg] about JVRC-1's
 
 @pytest.fixture(scope="module")
 def stab() -> ModuleType:
-    """The plugin module of the RigidStabilizer state (loaded by path, as scenarios do)."""
-    cls = load_registry("states", "STATES", []).get("RigidStabilizer")
-    return sys.modules[cls.__module__]
+    """The LIPM stabilizer's components."""
+    return balance_components
 
 
 def _feet(stab: ModuleType, yaw: float = 0.0) -> list:
@@ -38,7 +38,7 @@ def _desired(stab: ModuleType, zmp_xy: tuple[float, float], height: float = 0.8)
     w2 = 9.81 / height
     force = MASS * np.array([w2 * -zmp_xy[0], w2 * -zmp_xy[1], 9.81])
     moment = np.cross(com, force)
-    return force, moment, stab.zmp_of(force, moment, 0.0)
+    return force, moment, zmp_of(force, moment, 0.0)
 
 
 @pytest.mark.parametrize("zmp_xy", [(0.0, 0.0), (0.05, -0.02), (-0.08, 0.1), (0.1, 0.0)])
@@ -46,10 +46,10 @@ def test_distribution_sums_to_the_desired_wrench(stab: ModuleType, zmp_xy: tuple
     force, moment, zmp = _desired(stab, zmp_xy)
     np.testing.assert_allclose(zmp[:2], zmp_xy, atol=1e-12)
     feet = _feet(stab)
-    d = stab.distribute_wrench(feet, force, moment, zmp, friction=0.7, min_pressure=15.0, weights=stab.FDQPWeights())
+    d = stab.distribute_wrench(feet, force, moment, zmp, friction=0.7, min_pressure=15.0, weights=FDQPWeights())
     assert d.success
     np.testing.assert_allclose(d.net_force, force, atol=0.5)  # [N]
-    np.testing.assert_allclose(stab.zmp_of(d.net_force, d.net_moment, 0.0)[:2], zmp_xy, atol=2e-3)  # [m]
+    np.testing.assert_allclose(zmp_of(d.net_force, d.net_moment, 0.0)[:2], zmp_xy, atol=2e-3)  # [m]
     for foot in feet:
         f, t = d.wrenches[foot.name]
         assert f[2] >= 15.0 - 1e-6
@@ -61,7 +61,7 @@ def test_distribution_sums_to_the_desired_wrench(stab: ModuleType, zmp_xy: tuple
 def test_distribution_saturates_inside_the_soles(stab: ModuleType) -> None:
     force, moment, zmp = _desired(stab, (0.25, 0.3))  # far outside the support area
     feet = _feet(stab, yaw=0.2)
-    d = stab.distribute_wrench(feet, force, moment, zmp, friction=0.7, min_pressure=15.0, weights=stab.FDQPWeights())
+    d = stab.distribute_wrench(feet, force, moment, zmp, friction=0.7, min_pressure=15.0, weights=FDQPWeights())
     assert d.success
     assert d.net_force[2] == pytest.approx(force[2], rel=0.05)
     for foot in feet:
@@ -71,7 +71,7 @@ def test_distribution_saturates_inside_the_soles(stab: ModuleType) -> None:
         assert np.all(np.abs(cop) <= np.array(foot.half_extents) + 1e-6)
     left, right = (d.wrenches[s][0][2] for s in ("LeftFoot", "RightFoot"))
     assert left > 5.0 * right  # the ZMP is to the left: the left foot carries the weight
-    single = stab.distribute_wrench(feet[:1], force, moment, zmp, friction=0.7, min_pressure=0.0, weights=stab.FDQPWeights())
+    single = stab.distribute_wrench(feet[:1], force, moment, zmp, friction=0.7, min_pressure=0.0, weights=FDQPWeights())
     f, t = single.wrenches["LeftFoot"]
     assert abs(t[0] / f[2]) <= 0.05 + 1e-6 and abs(t[1] / f[2]) <= 0.126 + 1e-6
 
@@ -85,7 +85,7 @@ def _run(overrides: list[str], until: float, record: tuple[str, ...] = ()) -> tu
         ctl.tick()
         trace["time"].append(ctl.time)
         for k in record:
-            trace[k].append(np.array(ctl.signals.get(k, np.full(3, np.nan)), dtype=float))
+            trace[k].append(ctl.logger.get(k).sample() if ctl.logger.has(k) else np.full(3, np.nan))
     return ctl, trace
 
 
@@ -134,6 +134,23 @@ def test_balance_base_swaps_the_controller() -> None:
     d = back.library.defs["Balance"]
     assert d.cls.__name__ == "RigidStabilizer" and d.chain[-2:] == ["Rigid", "Balance"]
     assert d.config.dcm_tracking.prop == 3.0 and d.config.dcm_tracking.integral == 10.0
+
+
+def test_a_foot_without_force_sensor_is_a_load_time_error() -> None:
+    """What the stabilizer cannot run without is a validation error (``fsm-balance check``), at the
+    state's file:line: here JVRC-1 with its right-foot sensor removed from the module."""
+    import dataclasses
+    from types import SimpleNamespace
+
+    scenario = load_scenario(SCENARIO)
+    d = scenario.library.defs["Balance"]
+    module = scenario.module
+    sensors = {k: v for k, v in module.config.force_sensors.items() if v.surface != "RightFoot"}
+    crippled = SimpleNamespace(config=dataclasses.replace(module.config, force_sensors=sensors))
+    d.cls.validate_definition(d, scenario.library)  # contacts () -> the module's feet, both sensed: fine
+    with pytest.raises(ConfigError, match="'RightFoot' has no force sensor") as err:
+        d.cls.validate_definition(d, SimpleNamespace(ctx=SimpleNamespace(services={"module": crippled})))
+    assert err.value.mark is not None and "rigid_standing.yaml" in str(err.value)
 
 
 def test_config_errors_name_the_key() -> None:

@@ -32,6 +32,11 @@ class Run:
         return (self.time >= t0) & (self.time < t1)
 
 
+def running_state(ctl: Any, type_name: str) -> Any:
+    """The running state of class ``type_name`` (innermost executor first), None if none runs."""
+    return next((ex.state for ex in reversed(ctl.executors) if type(ex.state).__name__ == type_name), None)
+
+
 def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) -> Run:
     """Tick ``config`` for ``duration`` simulated seconds (or until a fall)."""
     from fsm_balance.control.controller import Controller
@@ -49,8 +54,11 @@ def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) ->
         for k, v in ctl.signals.items():
             if k.startswith("contact/"):
                 row[k[8:]] = v
-            elif k.startswith("balance/") and k.endswith("/force_ref"):
-                row["ref/" + k.split("/")[1]] = float(np.asarray(v)[2])
+        for entry in ctl.logger.entries():
+            if entry.name.startswith("balance/") and entry.name.endswith("/force_ref"):
+                fz = float(entry.sample()[2])
+                if np.isfinite(fz):
+                    row["ref/" + entry.name.split("/")[1]] = fz
         rows.append(row)
     surfaces = sorted({k for r in rows for k in r if not k.startswith("ref/")})
     contacts = {s: {stat: np.array([r[s][stat] if s in r else np.nan for r in rows])

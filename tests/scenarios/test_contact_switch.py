@@ -14,7 +14,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from scenario_run import ROOT
+from scenario_run import ROOT, running_state
 
 from fsm_balance.config.loader import load_scenario
 
@@ -63,10 +63,10 @@ def test_commands_are_continuous_across_the_switch(blended: dict[str, Any]) -> N
 
 def test_switch_captures_the_hand_with_its_sensor_and_releases_it(blended: dict[str, Any]) -> None:
     ctl = blended["ctl"]
-    bal = ctl.balance
-    assert bal.reference["surfaces"] == ("LeftFoot", "RightFoot", "RightHand")
+    bal = running_state(ctl, "CompliantBalance")
+    assert bal.law.reference.surfaces == ("LeftFoot", "RightFoot", "RightHand")
     assert ctl.solver.contact("RightHand").n_constrained == 0
-    assert bal.gain_count == 2  # feet, then feet + hand: recomputed without a restart
+    assert bal.law.gain.count == 2  # feet, then feet + hand: recomputed without a restart
     fz = float(ctl.measured_wrench("RightHand")[0][2])
     assert fz > 10.0  # RightHandForceSensor sees the block
 

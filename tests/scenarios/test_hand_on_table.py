@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from scenario_run import ROOT, Run, run
+from scenario_run import ROOT, Run, run, running_state
 
 CONFIG = ROOT / "configs/hand_on_table.yaml"
 DURATION = 21.0  # [s] push at 17 s, 4 s of recovery
@@ -37,8 +37,8 @@ def test_fsm_visits_every_state_in_order(hot: Run) -> None:
 
 
 def test_hand_contact_is_balanced_and_released(hot: Run) -> None:
-    bal = hot.ctl.balance
-    assert bal is not None and "RightHand" in bal.reference["surfaces"]
+    bal = running_state(hot.ctl, "CompliantBalance")
+    assert bal is not None and "RightHand" in bal.law.reference.surfaces
     assert hot.ctl.solver.contact("RightHand").n_constrained == 0  # kinematic rows released like the feet
     assert hot.ctl.measured_wrench("RightHand") is not None  # RightHandForceSensor
 
