@@ -33,8 +33,9 @@ class Run:
 
 
 def running_state(ctl: Any, type_name: str) -> Any:
-    """The running state of class ``type_name`` (innermost executor first), None if none runs."""
-    return next((ex.state for ex in reversed(ctl.executors) if type(ex.state).__name__ == type_name), None)
+    """The running state of class ``type_name`` that registered panel elements (the balance
+    states do), None if none runs."""
+    return next((p.source for p in ctl.gui.elements() if type(p.source).__name__ == type_name), None)
 
 
 def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) -> Run:
