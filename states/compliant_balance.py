@@ -17,9 +17,9 @@ from dataclasses import dataclass, field
 from typing import Any, Literal
 
 import numpy as np
-import pinocchio as pin
 
-from fsm_balance.balance import BalanceCommand, BalanceObservation, CompliantLaw, CompliantLawConfig, ContactObservation
+from fsm_balance.balance import BalanceCommand, BalanceObservation, CompliantLaw, CompliantLawConfig
+from fsm_balance.balance.driving import check_force_sensors, observe, release, restore
 from fsm_balance.balance.compliant_telemetry import register_telemetry
 from fsm_balance.balance.predicted_wrench import ConstraintsConfig, PredictedWrenchLimits
 from fsm_balance.config.strict import check, non_negative, positive, ref
@@ -61,7 +61,7 @@ class CompliantBalance(State):
             raw = definition.raw.get("constraints")
             raise ConfigError("constraints (friction/cop) need solver.backend: native (PlaCo takes no extra rows)",
                               mark=getattr(raw, "mark", definition.mark), path=f"states.{definition.name}.constraints")
-        _check_sensors(definition, library, definition.config.contacts, "the balance needs one per contact")
+        check_force_sensors(definition, library, definition.config.contacts, "the balance needs one per contact")
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
@@ -95,10 +95,10 @@ class CompliantBalance(State):
         for s in [s for s in wanted if s not in self.active]:
             task = ctl.task_of("contact_acceleration", f"{self.name}_{s}", surface=s, weight=self.config.contact_weight)
             self.contact_tasks[s] = self.frames[s] = self.add_task(ctl, task)
-        _restore(ctl, tuple(s for s in self.active if s not in wanted))
+        restore(ctl, tuple(s for s in self.active if s not in wanted))
         self.active = wanted
         if ctl.control_mode == "torque":  # compliant feet move: no rigid kinematic rows in torque mode
-            _release(ctl, wanted)
+            release(ctl, wanted)
         return True
 
     # -- observation -----------------------------------------------------------------------------
@@ -116,25 +116,16 @@ class CompliantBalance(State):
         return R @ f, R @ t
 
     def observe(self, ctl: Any) -> BalanceObservation:
-        real = ctl.real
-        R = pin.Quaternion(np.asarray(real.q[3:7])).toRotationMatrix()
-        pin.ccrba(real.model, real.data, real.q, real.v)
         measured = self.config.contact_feedback == "measured" and ctl.control_mode == "position"
-        contacts = []
-        for s in self.law.observed_surfaces(self.active):
-            p, R_cb, pd, w_cb = self.frames[s].com_frame_state(real if measured else None)
-            f, t = self.world_wrench(ctl, s)
-            contacts.append(ContactObservation(s, p, R_cb, pd, w_cb, f, t))
-        return BalanceObservation(ctl.time, real.com().copy(), real.com_velocity().copy(), R, R @ real.v[3:6], real.mass,
-                                  R.T @ real.data.Ig.inertia @ R, tuple(contacts), ctl.robot.com().copy(),
-                                  self.base_task.model.frame_pose(self.base_task.frame)[0].copy())
+        return observe(ctl, self.frames, self.law.observed_surfaces(self.active), lambda s: self.world_wrench(ctl, s),
+                       measured_kinematics=measured, base_frame=self.base_task.frame)
 
     # -- lifecycle -------------------------------------------------------------------------------
     def capture(self, ctl: Any, obs: BalanceObservation) -> None:
         """Take ``obs`` as the reference of the balanced contacts; recompute the gain."""
         gain = self.law.capture(obs, self.active)
         self._hold_targets()
-        _release(ctl, self.active)
+        release(ctl, self.active)
         c = self.config.constraints
         if c.any and not ctl.solver.has_constraint(f"{self.name}_wrench"):
             ctl.solver.add_constraint(PredictedWrenchLimits(
@@ -201,7 +192,7 @@ class CompliantBalance(State):
 
     def teardown(self, ctl: Any) -> None:
         ctl.solver.remove_constraint(f"{self.name}_wrench")
-        _restore(ctl, self.active)
+        restore(ctl, self.active)
 
     def recompute(self, ctl: Any) -> float:
         """Recompute the gain around the current state (after a tuning change) [ms]."""
@@ -214,33 +205,6 @@ class CompliantBalance(State):
         ctl.logger.remove(self)
         ctl.gui.remove(self)
         register_telemetry(self, ctl)
-
-
-def _check_sensors(definition: Any, library: Any, surfaces: tuple[str, ...], why: str) -> None:
-    """Load-time: every surface in ``surfaces`` has a force sensor (``fsm-balance check``)."""
-    module = library.ctx.services.get("module")
-    if module is None:
-        return
-    sensed = {fs.surface for fs in module.config.force_sensors.values()}
-    for s in surfaces:
-        if s not in sensed:
-            raw = definition.raw.get("contacts")
-            raise ConfigError(f"surface '{s}' has no force sensor; {why}", mark=getattr(raw, "mark", definition.mark),
-                              path=f"states.{definition.name}.contacts")
-
-
-def _release(ctl: Any, surfaces: tuple[str, ...]) -> None:
-    for s in surfaces:
-        if ctl.solver.has_contact(s):
-            ctl.solver.contact(s).set_dof((0.0,) * 6)
-
-
-def _restore(ctl: Any, surfaces: tuple[str, ...]) -> None:
-    for s in surfaces:
-        spec = next((c for c in ctl.contacts.values() if c.robot_surface == s), None)
-        if spec is not None and ctl.solver.has_contact(s):
-            ctl.solver.remove_contact(s)
-            ctl.solver.add_contact(spec)
 
 
 STATES = {"CompliantBalance": CompliantBalance}

@@ -32,6 +32,7 @@ from typing import Any, Literal
 import numpy as np
 
 from fsm_balance.balance import CoMCommand, DCMFeedback, Distribution, FootContact, desired_force, distribute_wrench, force_difference
+from fsm_balance.balance.driving import check_force_sensors, release, restore
 from fsm_balance.balance.stabilizer_config import (
     DCMTrackingConfig,
     FDQPWeights,
@@ -76,20 +77,10 @@ class RigidStabilizer(State):
 
     @classmethod
     def validate_definition(cls, definition: Any, library: Any) -> None:
-        """Load time: the feet to stabilise (``contacts``, else the module's ``feet``) exist and
-        each has a force sensor."""
+        """Load time: each foot to stabilise (``contacts``, else the module's ``feet``) has a force sensor."""
         module = library.ctx.services.get("module")
-        if module is None:
-            return
-        raw = definition.raw.get("contacts")
-        mark, path = getattr(raw, "mark", definition.mark), f"states.{definition.name}.contacts"
-        feet = definition.config.contacts or tuple(module.config.feet)
-        if not feet and not module.config.force_sensors:
-            raise ConfigError("no foot to stabilize: set 'contacts' or the robot module's 'feet', with force sensors", mark=mark, path=path)
-        sensed = {fs.surface for fs in module.config.force_sensors.values()}
-        for s in feet:
-            if s not in sensed:
-                raise ConfigError(f"surface '{s}' has no force sensor; the stabilizer needs one per foot", mark=mark, path=path)
+        feet = definition.config.contacts or (tuple(module.config.feet) if module is not None else ())
+        check_force_sensors(definition, library, feet, "the stabilizer needs one per foot")
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
@@ -128,8 +119,7 @@ class RigidStabilizer(State):
                 velocity_filter_gain=adm.velocity_filter_gain, edge_margin=adm.edge_margin))
             f, t = ctl.measured_wrench(s)
             self.foot_tasks[s].set_target_wrench(_cop(f, t), f)
-            if ctl.solver.has_contact(s):
-                ctl.solver.contact(s).set_dof(CONTACT_DOF)
+            release(ctl, (s,), CONTACT_DOF)
         self.desired_force = desired_force(self.mass, np.zeros(3))
         self.com_acc = np.zeros(3)
         self.zmp_desired = self.zmp_distributed = self.zmp_measured.copy()
@@ -165,11 +155,7 @@ class RigidStabilizer(State):
         return FootContact(surface, R_level, p, p + R_level @ ankle, ctl.module.surfaces[surface].half_extents)
 
     def teardown(self, ctl: Any) -> None:
-        for s in self.feet:
-            spec = next((c for c in ctl.contacts.values() if c.robot_surface == s), None)
-            if spec is not None and ctl.solver.has_contact(s):
-                ctl.solver.remove_contact(s)
-                ctl.solver.add_contact(spec)
+        restore(ctl, self.feet)
         summary = ctl.summary_sections.get("rigid_stabilizer")
         if summary is not None:
             summary["distribution_failures"] = self.distribution_failures
