@@ -19,7 +19,7 @@ from typing import Any, Literal
 import numpy as np
 
 from fsm_balance.balance import BalanceCommand, BalanceObservation, CompliantLaw, CompliantLawConfig
-from fsm_balance.balance.driving import check_force_sensors, observe, release, restore
+from fsm_balance.balance.driving import CompositeInertia, check_force_sensors, observe, release, restore
 from fsm_balance.balance.compliant_telemetry import register_telemetry
 from fsm_balance.balance.predicted_wrench import ConstraintsConfig, PredictedWrenchLimits
 from fsm_balance.config.strict import check, non_negative, positive, ref
@@ -69,6 +69,7 @@ class CompliantBalance(State):
         self.enabled = cfg.enabled
         self.elapsed = 0.0  # [s]
         self._rng = np.random.default_rng(0)
+        self._inertia = CompositeInertia(ctl.real.model)
         pd = {k: {"weight": c.weight, "stiffness": c.stiffness, "damping": c.damping} for k, c in (("com", cfg.com_task), ("base", cfg.base_task))}
         self.com_task = self.add_task(ctl, ctl.task_of("com", f"{self.name}_com", **pd["com"]))
         self.base_task = self.add_task(ctl, ctl.task_of("orientation", f"{self.name}_base", body=ctl.module.root_link, **pd["base"]))
@@ -118,7 +119,7 @@ class CompliantBalance(State):
     def observe(self, ctl: Any) -> BalanceObservation:
         measured = self.config.contact_feedback == "measured" and ctl.control_mode == "position"
         return observe(ctl, self.frames, self.law.observed_surfaces(self.active), lambda s: self.world_wrench(ctl, s),
-                       measured_kinematics=measured, base_frame=self.base_task.frame)
+                       measured_kinematics=measured, base_frame=self.base_task.frame, inertia=self._inertia)
 
     # -- lifecycle -------------------------------------------------------------------------------
     def capture(self, ctl: Any, obs: BalanceObservation) -> None:

@@ -25,21 +25,33 @@ class ContactFrame(Protocol):
     def com_frame_state(self, model: Any = None) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]: ...
 
 
+class CompositeInertia:
+    """The composite rigid-body inertia about the CoM [kg.m^2] (world axes) of a pinocchio model,
+    computed on its own ``pin.Data`` so the robot model's cached kinematics are left untouched."""
+
+    def __init__(self, model: pin.Model) -> None:
+        self.model = model
+        self.data = model.createData()
+
+    def __call__(self, q: np.ndarray, v: np.ndarray) -> np.ndarray:
+        pin.ccrba(self.model, self.data, q, v)
+        return self.data.Ig.inertia.copy()
+
+
 def observe(ctl: Any, frames: Mapping[str, ContactFrame], surfaces: Iterable[str], world_wrench: Callable[[str], Wrench], *,
-            measured_kinematics: bool, base_frame: str) -> BalanceObservation:
+            measured_kinematics: bool, base_frame: str, inertia: CompositeInertia) -> BalanceObservation:
     """The law's observation now: CoM, base and rates from the observed robot (``ctl.real``), the
     contacts' CoM-frame kinematics from the QP robot (thesis fig. 3.7) or, with
     ``measured_kinematics``, the observed one; ``world_wrench(surface)`` the measured wrenches."""
     real = ctl.real
     R = pin.Quaternion(np.asarray(real.q[3:7])).toRotationMatrix()
-    pin.ccrba(real.model, real.data, real.q, real.v)  # composite inertia about the CoM, world axes
     contacts = []
     for s in surfaces:
         p, R_cb, pd, w_cb = frames[s].com_frame_state(real if measured_kinematics else None)
         f, t = world_wrench(s)
         contacts.append(ContactObservation(s, p, R_cb, pd, w_cb, f, t))
     return BalanceObservation(ctl.time, real.com().copy(), real.com_velocity().copy(), R, R @ real.v[3:6], real.mass,
-                              R.T @ real.data.Ig.inertia @ R, tuple(contacts), ctl.robot.com().copy(),
+                              R.T @ inertia(real.q, real.v) @ R, tuple(contacts), ctl.robot.com().copy(),
                               ctl.robot.frame_pose(base_frame)[0].copy())
 
 
