@@ -83,9 +83,12 @@ class CompliantLaw:
         return self.feedback.reference if self.feedback is not None else None
 
     def observed_surfaces(self, active: tuple[str, ...]) -> tuple[str, ...]:
-        """The contacts an observation must hold: ``active`` and, during a blend, the previous law's."""
-        extra = self.blend.previous.reference.surfaces if self.blend is not None else ()
-        return active + tuple(s for s in extra if s not in active)
+        """The contacts an observation must hold: ``active``, the current law's (it becomes the
+        previous one at a re-capture) and, during a blend, the previous law's."""
+        extra = self.feedback.reference.surfaces if self.feedback is not None else ()
+        if self.blend is not None:
+            extra += self.blend.previous.reference.surfaces
+        return active + tuple(dict.fromkeys(s for s in extra if s not in active))
 
     # -- per-contact parameters (one merge: defaults, top level, per contact) ---------------------
     def stiffness(self, surface: str) -> dict[str, np.ndarray]:

@@ -119,6 +119,20 @@ def test_the_switch_blend_starts_at_the_previous_commands_and_ends_at_the_new_on
     np.testing.assert_allclose(lw.targets.com, observe().plan_com + offset)
 
 
+def test_a_contact_leaving_is_observed_until_the_blend_ends() -> None:
+    three, two = ("LeftFoot", "RightFoot", "RightHand"), ("LeftFoot", "RightFoot")
+    lw = captured(observe(surfaces=three))
+    assert lw.observed_surfaces(two) == three  # the current law still needs the hand at the re-capture
+    lw.capture(observe(0.5, surfaces=lw.observed_surfaces(two)), two)
+    t = 0.5
+    while lw.blend is not None:
+        assert lw.observed_surfaces(two) == three
+        cmd = lw.command(observe(t, surfaces=lw.observed_surfaces(two)))
+        assert set(cmd.accelerations) == set(two)
+        t += DT
+    assert lw.observed_surfaces(two) == two
+
+
 def test_overlay_lays_per_contact_fields_over_the_defaults() -> None:
     model = ModelConfig(Kfd=200.0, per_contact={"RightHand": StiffnessConfig(Kfp=1.0e4)})
     hand = overlay(STIFFNESS_DEFAULTS, model, model.per_contact.get("RightHand"))
