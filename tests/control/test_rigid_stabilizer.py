@@ -153,6 +153,21 @@ def test_a_foot_without_force_sensor_is_a_load_time_error() -> None:
     assert err.value.mark is not None and "rigid_standing.yaml" in str(err.value)
 
 
+def test_task_of_builds_a_task_from_its_typed_config() -> None:
+    """``ctl.task_of``: Python field names and typed values (a nested config as a mapping), the
+    config's cross-field check, no YAML re-parsing."""
+    from fsm_balance.control.controller import Controller
+
+    ctl = Controller(load_scenario(SCENARIO, ["perturbations=[]"]))
+    task = ctl.task_of("cop", "probe", surface="LeftFoot", admittance={"couple": (0.01, 0.02, 0.0)}, dim_weight=(1.0,) * 6)
+    assert type(task.config.admittance).__name__ == "AdmittanceGains"
+    np.testing.assert_array_equal(task.admittance_couple, [0.01, 0.02, 0.0])
+    with pytest.raises(ConfigError, match="surface"):
+        ctl.task_of("cop", "probe", body="L_ANKLE_P_S")
+    with pytest.raises(TypeError):
+        ctl.task_of("com", "probe", dimWeight=1.0)  # the YAML spelling is not a field name
+
+
 def test_config_errors_name_the_key() -> None:
     with pytest.raises(ConfigError, match="dcm_tracking.prp"):
         load_scenario(SCENARIO, ["states.Rigid.dcm_tracking.prp=3"])
