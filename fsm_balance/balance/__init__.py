@@ -1,4 +1,4 @@
-"""Balance control laws as components (DESIGN.md "Balance"): typed configs and observations in,
+"""Balance control laws as components: typed configs and observations in,
 task targets out; no robot model, MuJoCo or FSM inside. The states ``CompliantBalance`` and
 ``RigidStabilizer`` (``states/``) build the observations from ``ctl`` and drive the tasks.
 

@@ -4,11 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+from fsm_balance.balance.compliant_config import unit_interval
 from fsm_balance.config.strict import Vec3, check, key, non_negative, positive
-
-
-def _unit_interval(v: float) -> str | None:
-    return None if 0.0 <= v < 1.0 else "must be in [0, 1)"
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -33,7 +30,7 @@ class StabilizerAdmittanceConfig:
     dfz_damping: float = field(default=0.0, metadata=check(non_negative))  # [1/s] on the height difference
     max_angular_velocity: float = field(default=0.3, metadata=check(positive))  # [rad/s] foot tilt rate clamp
     max_linear_velocity: float = field(default=0.1, metadata=check(positive))  # [m/s]
-    velocity_filter_gain: float = field(default=0.8, metadata=check(_unit_interval))
+    velocity_filter_gain: float = field(default=0.8, metadata=check(unit_interval))
     edge_margin: float | None = field(default=None, metadata=check(non_negative))  # [m] freeze the foot admittance at the sole edge; None: never (mc_rtc)
 
 
