@@ -4,7 +4,7 @@ Run: python benchmarks/bench_recorder.py [CONFIG ...] [--seconds S]
 Wall time includes preemption by other processes; the thread's CPU time does not (rerun's own
 encoder and file-writer threads are not in either).
 Default configs: configs/half_sitting.yaml, and configs/compliant_standing.yaml when present
-(the balance state publishes the LQR vectors, so more signals are logged).
+(the balance state logs the LQR vectors, so more entries are logged).
 """
 
 from __future__ import annotations
@@ -38,13 +38,13 @@ def bench(config: Path, seconds: float) -> None:
             recorder.record(ctl)
             costs[i], cpu[i] = time.perf_counter() - t0, time.thread_time() - c0
         t0 = time.perf_counter()
-        recorder.close(ctl)
+        recorder.close(ctl, {"benchmark": config.name})
         t_close = time.perf_counter() - t0
         size = path.stat().st_size
-    cap = recorder._capacity
+    cap = recorder.capacity
     flush = np.zeros(ticks, dtype=bool)
     flush[cap - 1::cap] = True
-    print(f"{config.name}: {ticks} ticks ({seconds:g} s simulated), {len(recorder._all_blocks())} buffers, "
+    print(f"{config.name}: {ticks} ticks ({seconds:g} s simulated), {len(ctl.logger.entries())} log entries, "
           f"flush every {cap} ticks")
     for label, values in (("wall", costs * 1e3), ("CPU of the calling thread", cpu * 1e3)):
         steady = values[1:][~flush[1:]]

@@ -25,7 +25,8 @@ import pinocchio as pin
 from fsm_balance.config.loader import Scenario
 from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
-from fsm_balance.control.metrics import Metrics
+from fsm_balance.control.log_entries import log_contact, log_core, log_sensor
+from fsm_balance.control.metrics import ContactSample, Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
 from fsm_balance.errors import UnknownNameError
 from fsm_balance.fsm.executor import Executor
@@ -71,7 +72,17 @@ class Controller(FsmHost):
         self.observer: Observer = observer or GroundTruthObserver()
         self.observation: Observation = self.observer.observe(self.sim.observe())
         self.real.update(self.observation.q, self.observation.v)
-        self.solver = QPSolver(self.robot, cfg.solver, self.control_mode, cfg.timestep, self.sim.environment_surfaces)
+        self.metrics = Metrics(loaded_force=0.1 * self.real.mass * 9.81)
+        self.com_reference: np.ndarray | None = None
+        self.com_error: float | None = None  # [m] this tick's horizontal CoM error (None without a reference)
+        self.contact_samples: dict[str, ContactSample] = {}  # this tick's contact metrics, by surface
+        self.pushes: list[dict[str, Any]] = []
+        self.qp_failures = 0
+        self.solver = QPSolver(self.robot, cfg.solver, self.control_mode, cfg.timestep, self.sim.environment_surfaces,
+                               logger=self.logger)
+        log_core(self)
+        for surface in self.observation.wrenches:
+            log_sensor(self, surface)
         self.task_registry = scenario.task_registry
         posture = cfg.solver.posture
         self.posture_task = self.new_task("posture", "FSM_posture", {"weight": posture.weight, "stiffness": posture.stiffness, **({"damping": posture.damping} if posture.damping is not None else {})})
@@ -79,21 +90,15 @@ class Controller(FsmHost):
         self.contacts: dict[tuple[str, str], ContactSpec] = {}
         for c in cfg.contacts:
             self.add_contact(c)
-        self.com_reference: np.ndarray | None = None
-        self.balance: Any = None  # the running CompliantBalance state (the panel's balance folder)
         self.datastore: dict[str, Any] = {}
-        self.metrics = Metrics(loaded_force=0.1 * self.real.mass * 9.81)
         self.recorder = recorder
         self.commands: queue.Queue[Command] = queue.Queue()
-        self.pushes: list[dict[str, Any]] = []
-        self.qp_failures = 0
         self.ticks = 0
         self.status = "running"
         self.sim_fell = False  # fall or divergence reported by the simulator
         self.sim_status = ""
         self.fsm_done_time = float("inf")  # [s] when the main FSM completed
         self.summary_sections: dict[str, Any] = {}  # states add summary entries here
-        self.signals: dict[str, Any] = {}  # per-tick values states publish for logs/panel
         self.tick_hooks: list[Callable[[Controller], None]] = []  # called at the end of every tick (panel snapshot, ...)
         self.executor = Executor(scenario.library, scenario.transitions, scenario.init, step_by_step=cfg.step_by_step,
                                  on_event=self.fsm_event)  # `configs:` overrides are merged in the library
@@ -117,12 +122,13 @@ class Controller(FsmHost):
             return
         self.contacts[contact.key] = contact
         self.solver.add_contact(contact)
+        log_contact(self, contact)
         self.fsm_event("add_contact", {"robot_surface": contact.robot_surface, "env_surface": contact.env_surface})
 
     def remove_contact(self, contact: ContactSpec) -> None:
         if contact.key not in self.contacts:
             return
-        del self.contacts[contact.key]
+        self.logger.remove(self.contacts.pop(contact.key))
         self.solver.remove_contact(contact)
         self.fsm_event("remove_contact", {"robot_surface": contact.robot_surface, "env_surface": contact.env_surface})
 
@@ -132,10 +138,6 @@ class Controller(FsmHost):
 
     def measured_wrench(self, surface: str) -> tuple[np.ndarray, np.ndarray] | None:
         return self.observation.wrenches.get(surface)
-
-    def publish(self, key: str, value: Any) -> None:
-        """States publish per-tick signals (LQR state, errors, ...) for the log and the panel."""
-        self.signals[key] = value
 
     # -- commands from the panel -----------------------------------------------------------
     def post(self, kind: str, apply: Callable[[Controller], None], **data: Any) -> None:
@@ -171,7 +173,6 @@ class Controller(FsmHost):
         if self.control_mode == "torque":
             self.q, self.v = self.observation.q.copy(), self.observation.v.copy()
         self.robot.update(self.q, self.v)
-        self.signals = {}
         self.executor.run(self, keep_state=True)
         result = self.solver.solve()
         if result.success:
@@ -232,15 +233,15 @@ class Controller(FsmHost):
             self.fsm_event("push", self.pushes[-1])
 
     def _record_metrics(self, t: float) -> None:
-        com = self.real.com()
-        self.signals["com_error"] = self.metrics.record_com(t, com, self.com_reference)
-        for key, contact in self.contacts.items():
+        """This tick's CoM error and contact samples (logged by their entries), into the metrics."""
+        self.com_error = self.metrics.record_com(t, self.real.com(), self.com_reference)
+        self.contact_samples.clear()
+        for contact in self.contacts.values():
             surface = contact.robot_surface
             w = self.observation.wrenches.get(surface)
             if w is None or surface not in self.module.surfaces:
                 continue
-            stats = self.metrics.record_contact(t, surface, w[0], w[1], self.module.surfaces[surface].half_extents)
-            self.signals[f"contact/{surface}"] = stats
+            self.contact_samples[surface] = self.metrics.record_contact(t, surface, w[0], w[1], self.module.surfaces[surface].half_extents)
 
     # -- status ----------------------------------------------------------------------------
     @property

@@ -38,6 +38,16 @@ def friction_ratio(force: np.ndarray) -> float:
     return float(np.hypot(force[0], force[1]) / fz)
 
 
+@dataclass(frozen=True)
+class ContactSample:
+    """One tick's metrics of a contact (what the log and the panel show)."""
+
+    cop: np.ndarray  # (2,) [m] surface frame; NaN without load
+    cop_margin: float  # [m] negative outside the sole, or lifted
+    friction_ratio: float  # |f_t| / f_n; inf when lifted
+    normal_force: float  # [N]
+
+
 @dataclass
 class ContactStats:
     cop_margin_min: float = float("inf")  # [m]
@@ -96,7 +106,7 @@ class Metrics:
             self.com_errors.append((t, err))
         return err
 
-    def record_contact(self, t: float, name: str, force: np.ndarray, torque: np.ndarray, half_extents: tuple[float, float]) -> dict[str, float]:
+    def record_contact(self, t: float, name: str, force: np.ndarray, torque: np.ndarray, half_extents: tuple[float, float]) -> ContactSample:
         cop = cop_in_surface(force, torque)
         lifted = float(force[2]) < self.min_normal_force
         margin = -float(max(half_extents)) if lifted else cop_margin(cop, half_extents)
@@ -111,7 +121,7 @@ class Metrics:
             s.normal_force_sum += float(force[2])
             s.lifted_ticks += int(lifted)
             s.edge_ticks += int(not lifted and margin < EDGE_BAND)
-        return {"cop_x": float(cop[0]), "cop_y": float(cop[1]), "cop_margin": margin, "friction_ratio": ratio, "normal_force": float(force[2])}
+        return ContactSample(cop, margin, ratio, float(force[2]))
 
     def timing(self, sim_time: float) -> dict[str, Any]:
         def med(v: list[float]) -> float | None:

@@ -31,6 +31,7 @@ from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
 from fsm_balance.solver.task import Task
+from fsm_balance.telemetry import Logger
 
 Array = NDArray[np.float64]
 
@@ -232,7 +233,8 @@ class QPSolver:
     :class:`SolverConfig` (or any object with some of its attributes), ``control_mode`` overrides
     ``config.control_mode``, ``dt`` [s] is the control period (velocity-damper horizon),
     ``env_surfaces`` maps environment surface names to ``(R, p, (length, width))``; when given,
-    contacts added from specs must name one of them.
+    contacts added from specs must name one of them. With a ``logger``, every task logs its
+    eval/speed/weight/stiffness while it is in the solver (:meth:`Task.add_to_logger`).
     """
 
     def __init__(
@@ -242,6 +244,7 @@ class QPSolver:
         control_mode: str | None = None,
         dt: float = 0.005,
         env_surfaces: Mapping[str, tuple[Array, Array, tuple[float, float]]] | None = None,
+        logger: Logger | None = None,
     ) -> None:
         if not dt > 0.0:
             raise SolverError(f"the control period must be > 0, got {dt}")
@@ -251,6 +254,7 @@ class QPSolver:
         self.control_mode = self.settings.control_mode
         self.dt = float(dt)
         self.env_surfaces = dict(env_surfaces or {})
+        self.logger = logger  # tasks log themselves here while they are in the solver (add_to_logger)
         self._tasks: dict[str, Task] = {}
         self._contacts: dict[str, Contact] = {}
         self._constraints: dict[str, LinearConstraint] = {}
@@ -275,6 +279,8 @@ class QPSolver:
             raise SolverError(f"a task named '{task.name}' is already in the solver")
         self.backend.on_add_task(task)
         self._tasks[task.name] = task
+        if self.logger is not None:
+            task.add_to_logger(self.logger)
 
     def remove_task(self, task: Task | str) -> None:
         name = task if isinstance(task, str) else task.name
@@ -282,6 +288,8 @@ class QPSolver:
         if removed is None:
             raise SolverError(f"no task named '{name}' in the solver")
         self.backend.on_remove_task(removed)
+        if self.logger is not None:
+            removed.remove_from_logger(self.logger)
 
     def has_task(self, name: str) -> bool:
         return name in self._tasks

@@ -42,6 +42,7 @@ from fsm_balance.robot.module import rpy_to_matrix
 
 if TYPE_CHECKING:
     from fsm_balance.robot.model import RobotModel
+    from fsm_balance.telemetry import Logger
 
 Array = NDArray[np.float64]
 
@@ -214,6 +215,33 @@ class Task:
     def rows_rotation(self) -> Array:
         """R such that the task rows are Rᵀ · world rows (identity: world axes)."""
         return np.eye(3)
+
+    # ---- telemetry (mc_rtc's addToLogger / removeFromLogger) -------------------------------
+    def add_to_logger(self, logger: Logger) -> None:
+        """Log ``tasks/<name>/{eval,speed,weight,stiffness}`` every tick; the solver calls this when
+        the task is added (subclasses may add more entries under ``tasks/<name>/``)."""
+        prefix = f"tasks/{self.name}"
+        logger.add(self, f"{prefix}/eval", self._logged_eval)
+        logger.add(self, f"{prefix}/speed", self._logged_speed)
+        logger.add(self, f"{prefix}/weight", lambda: self.weight)
+        logger.add(self, f"{prefix}/stiffness", lambda: self.stiffness, unit="1/s^2")
+
+    def remove_from_logger(self, logger: Logger) -> None:
+        """Remove what :meth:`add_to_logger` added (the solver calls this when the task is removed)."""
+        logger.remove(self)
+
+    def _logged_eval(self) -> float:
+        """:meth:`eval`; the base class' norm without np.linalg.norm's overhead (~2 µs a call)."""
+        if type(self).eval is Task.eval:
+            e = self.error()
+            return math.sqrt(float(np.dot(e, e)))
+        return self.eval()
+
+    def _logged_speed(self) -> float:
+        if type(self).speed is Task.speed:
+            d = self.error_dot()
+            return math.sqrt(float(np.dot(d, d)))
+        return self.speed()
 
     def summary(self) -> dict[str, Any]:
         """A plain snapshot for logs and the panel."""

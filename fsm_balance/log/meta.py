@@ -1,0 +1,60 @@
+"""The run log's static parts: ``/meta/run`` (what was run), the viewer's default blueprint."""
+
+from __future__ import annotations
+
+import time as _time
+from typing import TYPE_CHECKING, Any
+
+import rerun.blueprint as rrb
+
+from fsm_balance.log.entries import SIM_TIME
+
+if TYPE_CHECKING:
+    from fsm_balance.control.controller import Controller
+
+LAYOUT_VERSION = 1  # the entity paths; entries are now registered by their owners (ctl.logger)
+
+
+def metadata(ctl: Controller) -> dict[str, Any]:
+    """``/meta/run``: scenario, robot, control mode, backend, dt, joints, surfaces, contacts, metrics settings."""
+    cfg = ctl.config
+    return {
+        "layout_version": LAYOUT_VERSION,
+        "scenario": str(ctl.scenario.path),
+        "overrides": list(ctl.scenario.overrides),
+        "robot": ctl.module.name,
+        "control_mode": ctl.control_mode,
+        "backend": cfg.solver.backend,
+        "dt": ctl.dt,
+        "sim_timestep": cfg.simulation.timestep,
+        "started": _time.strftime("%Y-%m-%dT%H:%M:%S%z"),
+        "joints": list(ctl.real.joint_names),
+        "surfaces": {name: {"body": s.body, "size": list(s.size), "half_extents": list(s.half_extents)}
+                     for name, s in ctl.module.surfaces.items()},
+        "contacts": [{"robot_surface": c.robot_surface, "env_surface": c.env_surface, "friction": c.friction}
+                     for c in ctl.contacts.values()],
+        "metrics": {"settle_time": ctl.metrics.settle_time, "min_normal_force": ctl.metrics.min_normal_force},
+        "main_fsm": ctl.executor.name,
+    }
+
+
+def blueprint(ctl: Controller) -> rrb.Blueprint:
+    """3D view and events on the left; CoM error, CoP, normal forces and pushes on the right."""
+    contacts = [c.robot_surface for c in ctl.contacts.values()]
+    return rrb.Blueprint(
+        rrb.Horizontal(
+            rrb.Vertical(
+                rrb.Spatial3DView(origin="/world", name="robot"),
+                rrb.TextLogView(origin="/", contents=["+ /fsm/**", "+ /pushes", "+ /panel", "+ /messages"], name="events"),
+                row_shares=[3, 1],
+            ),
+            rrb.Vertical(
+                rrb.TimeSeriesView(origin="/com/error", name="CoM error [m]"),
+                rrb.TimeSeriesView(origin="/contacts", contents=[f"+ /contacts/{s}/cop/**" for s in contacts], name="CoP [m]"),
+                rrb.TimeSeriesView(origin="/contacts", contents=[f"+ /contacts/{s}/force/z" for s in contacts], name="normal force [N]"),
+                rrb.TimeSeriesView(origin="/pushes/force", name="pushes [N]"),
+            ),
+            column_shares=[2, 3],
+        ),
+        rrb.TimePanel(timeline=SIM_TIME),
+    )

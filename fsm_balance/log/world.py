@@ -1,0 +1,158 @@
+"""The run log's 3D view (``/world``): base pose, CoM, stick-figure skeletons and contact surfaces.
+
+Sampled at ``pose_rate`` [Hz] (reading pinocchio's placements costs ~40 µs per robot), each
+part on its own tick of the cycle so no tick pays for all of them; buffered as numpy rows and
+sent at each flush with rerun's column API (``Transform3D``, ``Points3D``, ``LineStrips3D``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import rerun as rr
+
+from fsm_balance.log.entries import SIM_TIME, TICK
+
+if TYPE_CHECKING:
+    from fsm_balance.control.controller import Controller
+    from fsm_balance.robot.model import RobotModel
+
+ROBOT_COLOR = [70, 110, 200]
+CONTROL_COLOR = [240, 150, 40, 140]
+
+
+class Rows:
+    """Rows of ``width`` floats with their times, for one 3D entity."""
+
+    def __init__(self, width: int, capacity: int) -> None:
+        self.t = np.empty(capacity)  # [s]
+        self.tick = np.empty(capacity, dtype=np.int64)
+        self.values = np.empty((capacity, width))
+        self.n = 0
+
+    def row(self, t: float, tick: int) -> np.ndarray:
+        """The next row to fill (a view into the buffer)."""
+        n = self.n
+        if n == self.t.shape[0]:
+            cap = 2 * n
+            self.t, self.tick = np.resize(self.t, cap), np.resize(self.tick, cap)
+            self.values = np.resize(self.values, (cap, self.values.shape[1]))
+        self.t[n], self.tick[n] = t, tick
+        self.n = n + 1
+        return self.values[n]
+
+    def take(self) -> tuple[list[rr.TimeColumn], np.ndarray] | None:
+        """(time columns, values (n, width) copy) of the buffered rows, emptied; None when empty."""
+        n = self.n
+        if n == 0:
+            return None
+        self.n = 0
+        return [rr.TimeColumn(SIM_TIME, duration=self.t[:n].copy()), rr.TimeColumn(TICK, sequence=self.tick[:n].copy())], self.values[:n].copy()
+
+
+def skeleton_segments(model: RobotModel) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int]], list[int]]:
+    """A stick figure: (start joints, end joints) of the segments, (joint, surface frame) end
+    segments, and the joints whose origins are read. Joints at their parent's origin (hip,
+    ankle, wrist chains) are merged into it: half as many placements to read per pose."""
+    pin_model = model.model
+    parents = list(pin_model.parents)
+
+    def distinct(j: int) -> bool:
+        return float(np.linalg.norm(pin_model.jointPlacements[j].translation)) > 1e-9
+
+    def anchor(j: int) -> int:
+        while j > 1 and not distinct(j):
+            j = parents[j]
+        return j
+
+    kept = [j for j in range(2, pin_model.njoints) if distinct(j)]
+    ends = [(anchor(pin_model.frames[model.frame_id(name)].parentJoint), model.frame_id(name))
+            for name in model.module.surfaces if model.has_frame(name)]
+    starts = np.array([anchor(parents[j]) for j in kept], dtype=int)
+    read = sorted({1, *kept, *(j for j, _ in ends)})
+    return starts, np.array(kept, dtype=int), ends, read
+
+
+class World:
+    """Buffers the 3D entities of the measured and the control robot."""
+
+    def __init__(self, rec: rr.RecordingStream, ctl: Controller, capacity: int, every: int) -> None:
+        self.every = every  # [ticks] between poses
+        self.models = {"robot": ctl.real, "control": ctl.robot}
+        self.segments = {which: skeleton_segments(model) for which, model in self.models.items()}
+        self.points = {which: np.zeros((model.model.njoints, 3)) for which, model in self.models.items()}  # joint origins [m], scratch
+        self.n_segments = {which: len(s[0]) + len(s[2]) for which, s in self.segments.items()}
+        self.skeletons = {which: Rows(n * 6, capacity) for which, n in self.n_segments.items()}
+        self.surfaces = {name: s.corners() for name, s in ctl.module.surfaces.items() if ctl.real.has_frame(name)}
+        self.surface_rows = Rows(len(self.surfaces) * 15, capacity)
+        self.base = Rows(7, capacity)
+        self.com = Rows(3, capacity)
+        self.com_reference = Rows(3, capacity)
+        rec.log("/world", rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+        rec.log("/world/robot/base", rr.TransformAxes3D(axis_length=0.2), static=True)
+        rec.log("/world/com", rr.Points3D.from_fields(colors=[[230, 60, 60]], radii=[0.02]), static=True)
+        rec.log("/world/com_reference", rr.Points3D.from_fields(colors=[[40, 180, 80]], radii=[0.015]), static=True)
+        for which, color in (("robot", ROBOT_COLOR), ("control", CONTROL_COLOR)):
+            rec.log(f"/world/{which}/skeleton", rr.LineStrips3D.from_fields(colors=[color], radii=[0.008]), static=True)
+        rec.log("/world/robot/surfaces", rr.LineStrips3D.from_fields(colors=[[40, 160, 90]], radii=[0.004], labels=list(self.surfaces)),
+                static=True)
+
+    def attach(self, ctl: Controller) -> None:
+        """Follow a new controller (the panel's Reset): same robot, new models."""
+        self.models = {"robot": ctl.real, "control": ctl.robot}
+
+    def sample(self, ctl: Controller, t: float, tick: int) -> None:
+        phase = tick % self.every
+        for k, which in enumerate(("robot", "control")):
+            if phase == k * self.every // 3:
+                self._skeleton(which, self.skeletons[which].row(t, tick))
+        if phase == 0:
+            self.base.row(t, tick)[:] = ctl.observation.q[0:7]
+            self.com.row(t, tick)[:] = ctl.real.com()
+            if ctl.com_reference is not None:
+                self.com_reference.row(t, tick)[:] = ctl.com_reference
+        if phase == 2 * self.every // 3:
+            r = self.surface_rows.row(t, tick).reshape(-1, 5, 3)
+            for k, (name, corners) in enumerate(self.surfaces.items()):
+                R, p = ctl.real.frame_pose(name)
+                world = corners @ R.T + p
+                r[k, :4] = world
+                r[k, 4] = world[0]
+
+    def _skeleton(self, which: str, row: np.ndarray) -> None:
+        starts, ends_j, ends, read = self.segments[which]
+        data = self.models[which].data
+        oMi, oMf = data.oMi, data.oMf
+        pts = self.points[which]
+        for j in read:
+            pts[j] = oMi[j].translation
+        r = row.reshape(-1, 2, 3)
+        n = len(starts)
+        r[:n, 0] = pts[starts]
+        r[:n, 1] = pts[ends_j]
+        for k, (j, fid) in enumerate(ends):
+            r[n + k, 0] = pts[j]
+            r[n + k, 1] = oMf[fid].translation
+
+    def flush(self, rec: rr.RecordingStream) -> None:
+        if (part := self.base.take()) is not None:
+            index, v = part
+            rec.send_columns("/world/robot/base", indexes=index, columns=rr.Transform3D.columns(translation=v[:, :3], quaternion=v[:, 3:7]))
+        for path, rows in (("/world/com", self.com), ("/world/com_reference", self.com_reference)):
+            if (part := rows.take()) is not None:
+                index, v = part
+                rec.send_columns(path, indexes=index, columns=rr.Points3D.columns(positions=v))
+        for which, rows in self.skeletons.items():
+            self._strips(rec, f"/world/{which}/skeleton", rows, self.n_segments[which], 2)
+        self._strips(rec, "/world/robot/surfaces", self.surface_rows, len(self.surfaces), 5)
+
+    @staticmethod
+    def _strips(rec: rr.RecordingStream, path: str, rows: Rows, strips: int, points: int) -> None:
+        """``strips`` line strips of ``points`` 3D points per row."""
+        part = rows.take()
+        if part is None or strips == 0:
+            return
+        index, v = part
+        columns = rr.LineStrips3D.columns(strips=v.reshape(-1, points, 3)).partition([strips] * v.shape[0])
+        rec.send_columns(path, indexes=index, columns=columns)
