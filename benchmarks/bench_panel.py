@@ -150,7 +150,7 @@ def frame_costs(ctl: Any, panel: Any, frames: int) -> dict[str, Any]:
     out["ghost, every body sent"] = _ms(ghost_all, frames)
     panel.ghost.visible = False
     out["overlays"] = _ms(lambda i: panel.overlays.update(snaps[i]), frames)
-    out["folders"] = _ms(lambda i: (panel.fsm.update(snaps[i]), panel.tasks.update(snaps[i]), panel.balance.update(snaps[i])), frames)
+    out["folders"] = _ms(lambda i: (panel.fsm.update(snaps[i]), panel.tasks.update(snaps[i]), panel.elements.update(snaps[i])), frames)
     out["plots (5 Hz)"] = _ms(lambda i: panel.plots.update(snaps[i]), frames)
 
     server = panel.server

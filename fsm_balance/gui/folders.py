@@ -1,4 +1,7 @@
-"""The panel's GUI folders (mc_rtc's panel tabs): FSM, Push, Compliant balance, Tasks, Plots, Scene.
+"""The panel's own GUI folders (mc_rtc's panel tabs): FSM, Push, Tasks, Plots, Scene.
+
+What states, tasks and components register in ``ctl.gui`` is rendered by
+:mod:`fsm_balance.gui.elements`, in folders of their own.
 
 Every user action is posted with ``ctl.post(kind, apply, **data)`` and applied by the next
 tick, so it is ordered and logged like a scripted one; callbacks never touch the controller.
@@ -286,112 +289,6 @@ class TasksFolder:
             self.entries[view.name].sync(view)
 
 
-class BalanceFolder:
-    """The CompliantBalance state's knobs, shown while it runs: enable, W, Q scale, recompute."""
-
-    def __init__(self, panel: Panel, gui: viser.GuiApi) -> None:
-        self.panel = panel
-        self.gui = gui
-        self.folder = gui.add_folder("Compliant balance", visible=False)
-        self.key: tuple[int, int, tuple[str, ...]] | None = None
-        self.children: list[Any] = []
-        self.status: Any = None
-        self.enabled: Any = None
-        self.recompute_ms: float | None = None
-
-    def update(self, snap: Snapshot) -> None:
-        b = snap.balance
-        _set(self.folder, "visible", b is not None)
-        if b is None:
-            self.key = None
-            return
-        key = (snap.generation, b.ident, b.surfaces)
-        if key != self.key:
-            self.key = key
-            self._rebuild(b)
-        if self.enabled.value != b.enabled:
-            self.enabled.value = b.enabled
-        state = "running" if b.captured else "waiting for the robot to settle (reference capture)"
-        gain = f"gain {b.gain_ms:.1f} ms ({b.gain_method}), {b.gain_count} computed" if b.gain_count else "no gain yet"
-        last = f"  \nlast *Recompute gain*: {self.recompute_ms:.1f} ms" if self.recompute_ms is not None else ""
-        _set(self.status, "content", f"**{b.name}**: {state}  \n{gain}{last}")
-
-    def _rebuild(self, b: Any) -> None:
-        for child in self.children:
-            child.remove()
-        self.children = []
-        gui = self.gui
-        with self.folder:
-            self.status = gui.add_markdown("")
-            self.enabled = gui.add_checkbox("Enabled", initial_value=b.enabled, hint="off: the contact tasks hold zero acceleration")
-            self.enabled.on_update(self._on_enabled)
-            self.children += [self.status, self.enabled]
-            for s in b.surfaces:
-                force, moment = b.w[s]
-                sub = gui.add_folder(f"W {s}", expand_by_default=False)
-                with sub:
-                    wf = gui.add_vector3("W force", initial_value=tuple(force), min=(0.0,) * 3, max=(0.99,) * 3, step=0.01)
-                    wm = gui.add_vector3("W moment", initial_value=tuple(moment), min=(0.0,) * 3, max=(0.99,) * 3, step=0.01)
-                handler = self._make_w(s, wf, wm)
-                wf.on_update(handler)
-                wm.on_update(handler)
-                self.children.append(sub)
-            for block in ("com", "contact"):
-                q = gui.add_number(f"Q scale {block}", initial_value=float(b.q_scale.get(block, 1.0)), min=1e-6, step=0.1,
-                                   hint="multiplies this block of Q; applied by Recompute gain")
-                q.on_update(self._make_q(block))
-                self.children.append(q)
-            button = gui.add_button("Recompute gain", hint="new LQR gain around the current reference with these W and Q")
-            button.on_click(self._recompute)
-            self.children.append(button)
-
-    def _on_enabled(self, event: Any) -> None:
-        if not _from_user(event):
-            return
-        value = bool(event.target.value)
-
-        def apply(c: Any) -> None:
-            if getattr(c, "balance", None) is not None:
-                c.balance.enabled = value
-
-        self.panel.post("balance_enabled", apply, enabled=value)
-
-    def _make_w(self, surface: str, wf: Any, wm: Any) -> Callable[[Any], None]:
-        def on_update(event: Any) -> None:
-            if not _from_user(event):
-                return
-            force, moment = [float(v) for v in wf.value], [float(v) for v in wm.value]
-
-            def apply(c: Any) -> None:
-                if getattr(c, "balance", None) is not None:
-                    c.balance.set_w(surface, np.array(force), np.array(moment))
-
-            self.panel.post("balance_w", apply, surface=surface, force=force, moment=moment)
-
-        return on_update
-
-    def _make_q(self, block: str) -> Callable[[Any], None]:
-        def on_update(event: Any) -> None:
-            if not _from_user(event):
-                return
-            value = float(event.target.value)
-
-            def apply(c: Any) -> None:
-                if getattr(c, "balance", None) is not None:
-                    c.balance.Q_scale[block] = value
-
-            self.panel.post("balance_q_scale", apply, block=block, scale=value)
-
-        return on_update
-
-    def _recompute(self, _event: Any) -> None:
-        def apply(c: Any) -> None:
-            if getattr(c, "balance", None) is not None:
-                self.recompute_ms = float(c.balance.recompute(c))
-
-        self.panel.post("balance_recompute", apply)
-
-
 class PlotsFolder:
     """Live uPlot charts: CoM error, CoP per contact against its rectangle, normal forces."""
 
@@ -408,7 +305,6 @@ class PlotsFolder:
         self.contact_plots: dict[str, Any] = {}
         self.force_plot: Any = None
         self.key: tuple[str, ...] | None = None
-        self.balance = False
 
     def _plot(self, title: str, labels: tuple[str, ...], colors: tuple[str, ...] | None = None,
               dashed: tuple[bool, ...] | None = None) -> Any:
@@ -424,7 +320,7 @@ class PlotsFolder:
         return self.gui.add_uplot(empty, tuple(series), title=title, aspect=1.6, scales={"x": {"time": False}},
                                   legend={"show": True})
 
-    def _rebuild(self, surfaces: tuple[str, ...], balance: bool) -> None:
+    def _rebuild(self, surfaces: tuple[str, ...]) -> None:
         for plot in self.contact_plots.values():
             plot.remove()
         if self.force_plot is not None:
@@ -435,23 +331,14 @@ class PlotsFolder:
                 self.contact_plots[s] = self._plot(f"CoP {s} [mm]", ("x", "y", "x max", "x min", "y max", "y min"),
                                                    colors=("#e6194b", "#4363d8", "#e6194b", "#e6194b", "#4363d8", "#4363d8"),
                                                    dashed=(False, False, True, True, True, True))
-            labels, colors, dashed = [], [], []
-            for i, s in enumerate(surfaces):
-                labels.append(f"{s}")
-                colors.append(self.COLORS[i % len(self.COLORS)])
-                dashed.append(False)
-                if balance:
-                    labels.append(f"{s} ref")
-                    colors.append(self.COLORS[i % len(self.COLORS)])
-                    dashed.append(True)
-            self.force_plot = self._plot("Normal force [N]", tuple(labels), tuple(colors), tuple(dashed)) if labels else None
+            colors = tuple(self.COLORS[i % len(self.COLORS)] for i in range(len(surfaces)))
+            self.force_plot = self._plot("Normal force [N]", surfaces, colors) if surfaces else None
 
     def update(self, snap: Snapshot) -> None:
         surfaces = tuple(c.surface for c in snap.contacts if c.surface in self.buffer.surfaces)
-        balance = snap.balance is not None
-        if (surfaces, balance) != (self.key, self.balance):
-            self.key, self.balance = surfaces, balance
-            self._rebuild(surfaces, balance)
+        if surfaces != self.key:
+            self.key = surfaces
+            self._rebuild(surfaces)
         if not self.live.value:
             return
         rows = self.buffer.window(PLOT_WINDOW, PLOT_POINTS)
@@ -467,8 +354,6 @@ class PlotsFolder:
             ones = np.ones_like(t)
             self.contact_plots[s].data = (t, 1e3 * rows[:, o], 1e3 * rows[:, o + 1], hx * ones, -hx * ones, hy * ones, -hy * ones)
             forces.append(rows[:, o + 2])
-            if balance:
-                forces.append(rows[:, o + 3])
         if self.force_plot is not None:
             self.force_plot.data = (t, *forces)
 
@@ -481,7 +366,8 @@ class SceneFolder:
             self.ghost = gui.add_checkbox("Control robot (ghost)", initial_value=False,
                                           hint="the QP's robot, integrated from the QP (position mode) or the observed one")
             self.forces = gui.add_checkbox("Contact forces", initial_value=True,
-                                           hint=f"environment on robot, measured (red) and compliant-balance reference (green), ending at the CoP, {FORCE_SCALE * 1e3:g} mm/N")
+                                           hint=f"environment on robot, measured, ending at the CoP, {FORCE_SCALE * 1e3:g} mm/N; "
+                                                "the states' arrows (references) with them")
             self.support = gui.add_checkbox("Support polygon", initial_value=True)
             self.com = gui.add_checkbox("CoM", initial_value=True)
         self.ghost.on_update(lambda _e: setattr(panel.ghost, "visible", bool(self.ghost.value)))

@@ -26,7 +26,8 @@ from typing import Any
 
 import viser
 
-from fsm_balance.gui.folders import BalanceFolder, FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
+from fsm_balance.gui.elements import ElementFolders
+from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
 from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, resolve_host
 from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
 from fsm_balance.gui.snapshot import Sampler, Snapshot
@@ -39,7 +40,8 @@ SWITCH_INTERVAL = 0.001  # [s] GIL switch interval while the panel runs
 
 
 class Panel:
-    """The viser panel of one run: 3D view, FSM/Push/Tasks/Balance folders, live plots."""
+    """The viser panel of one run: 3D view, FSM/Push/Tasks/Plots/Scene folders, and the folders of
+    whatever the states, tasks and components put in ``ctl.gui``."""
 
     RENDER_HZ = 25.0
     PLOT_HZ = 5.0
@@ -152,7 +154,7 @@ class Panel:
         states = own + [n for n in names if n not in own]  # the scenario's states first, then the built-in types
         self.fsm = FsmFolder(self, gui, states, ctl.scenario.init if ctl.scenario.init in states else states[0])
         self.push = PushFolder(self, gui, robot_bodies, default_body)
-        self.balance = BalanceFolder(self, gui)
+        self.elements = ElementFolders(self, gui, self.sampler.element_plots)
         self.tasks = TasksFolder(self, gui)
         self.plots = PlotsFolder(self, gui, self.sampler.plots,
                                  {s: ctl.module.surfaces[s].half_extents for s in sensors if s in ctl.module.surfaces})
@@ -193,6 +195,7 @@ class Panel:
             if snap is not None and now >= next_plot:
                 next_plot = now + plot_period
                 self._guard("plots", self.plots.update, snap)
+                self._guard("element plots", self.elements.update_plots)
             if snap is not None and now >= next_status:
                 next_status = now + status_period
                 self._guard("status", self._status, snap, rate.factor())
@@ -205,7 +208,7 @@ class Panel:
 
     def _draw(self, snap: Snapshot) -> None:
         """One frame; each part guarded on its own so one failure does not freeze the others."""
-        for part in (self.world, self.ghost, self.overlays, self.fsm, self.tasks, self.balance):
+        for part in (self.world, self.ghost, self.overlays, self.fsm, self.tasks, self.elements):
             self._guard(type(part).__name__, part.update, snap)
 
     def _status(self, snap: Snapshot, factor: float | None) -> None:

@@ -1,4 +1,5 @@
-"""The panel's 3D scene: the simulated world, the QP robot's ghost, contact and balance overlays.
+"""The panel's 3D scene: the simulated world, the QP robot's ghost, contact overlays and the
+Arrow elements of ``ctl.gui``.
 
 Rendering choice. Measured on JVRC-1 on compliant pads (``tests/gui/step_by_step.yaml``), one
 websocket client connected, 2 vCPUs (``benchmarks/bench_panel.py``); per 25 Hz frame, median
@@ -41,7 +42,6 @@ PUSH_SCALE = 0.002  # [m/N] length of a push arrow
 GHOST_COLOR = (90, 160, 255)
 GHOST_OPACITY = 0.35
 MEASURED_COLOR = (230, 60, 40)
-REFERENCE_COLOR = (40, 190, 80)
 COM_COLOR = (250, 220, 0)
 SUPPORT_COLOR = (30, 140, 255)
 COP_COLOR = (200, 0, 160)
@@ -210,7 +210,10 @@ class GhostRobot:
 
 
 class Overlays:
-    """Contact forces, CoP, support polygon, CoM and its ground projection, active pushes."""
+    """Contact forces, CoP, support polygon, CoM and its ground projection, active pushes, and the
+    Arrow elements: a force arrow (``force=True``) is drawn like the contact forces, ending at its
+    ``origin`` (the point of application) at FORCE_SCALE; another one from ``origin`` along its
+    vector [m]."""
 
     def __init__(self, server: viser.ViserServer, model: mujoco.MjModel, floor_z: float) -> None:
         self.server = server
@@ -225,6 +228,7 @@ class Overlays:
         self._ground = floor_z
         self._nodes: dict[str, Any] = {}
         self._counts: dict[str, int] = {}
+        self._arrows: set[str] = set()  # nodes of the Arrow elements drawn last frame
         self.show_forces = True
         self.show_support = True
         self.show_com = True
@@ -263,9 +267,10 @@ class Overlays:
             self._support(snap)
             self._com(snap)
             self._pushes(snap)
+            self._elements(snap)
 
     def _forces(self, snap: Snapshot) -> None:
-        measured, reference, cops = [], [], []
+        measured, cops = [], []
         if self.show_forces:
             for c in snap.contacts:
                 origin = c.cop_world()
@@ -273,10 +278,7 @@ class Overlays:
                     continue
                 cops.append(origin)  # arrows end at the CoP: the environment pushes there (not hidden inside the leg)
                 measured.append([origin - FORCE_SCALE * (c.rotation @ c.force), origin])
-                if c.force_ref is not None:
-                    reference.append([origin - FORCE_SCALE * c.force_ref, origin])
         self._set("force_measured", "arrows", np.array(measured).reshape(-1, 2, 3), color=MEASURED_COLOR, shaft=0.012, head=0.03, head_length=0.05)
-        self._set("force_reference", "arrows", np.array(reference).reshape(-1, 2, 3), color=REFERENCE_COLOR, shaft=0.006, head=0.02, head_length=0.04)
         self._set("cop", "points", np.array(cops).reshape(-1, 3), color=COP_COLOR)
 
     def _support(self, snap: Snapshot) -> None:
@@ -308,3 +310,21 @@ class Overlays:
             tip = snap.body_xpos[b]
             arrows.append([tip - PUSH_SCALE * force, tip])
         self._set("pushes", "arrows", np.array(arrows).reshape(-1, 2, 3), color=PUSH_COLOR, shaft=0.015, head=0.04, head_length=0.08)
+
+    def _elements(self, snap: Snapshot) -> None:
+        """The Arrow elements of ``ctl.gui`` (force arrows hidden with the contact forces)."""
+        drawn = set()
+        for placed, value in snap.gui.arrows():
+            el = placed.element
+            if el.force and not self.show_forces:
+                continue
+            name = "element_" + node_name("_".join((*placed.category, el.name)))
+            if el.force:
+                points = [[value.origin - FORCE_SCALE * value.vector, value.origin]]
+            else:
+                points = [[value.origin, value.origin + value.vector]]
+            self._set(name, "arrows", np.array(points, dtype=float), color=el.color, shaft=0.006, head=0.02, head_length=0.04)
+            drawn.add(name)
+        for name in self._arrows - drawn:
+            self._set(name, "arrows", np.zeros((0, 2, 3)))
+        self._arrows = drawn

@@ -1,9 +1,10 @@
 """What the panel reads of the controller: a snapshot taken inside the tick, and plot samples.
 
 The render thread never reads the controller. :class:`Sampler` is one of ``ctl.tick_hooks``:
-at the end of every tick it appends one row of plot samples (a few microseconds), and, when the
-render thread has asked for one, it copies what a frame needs into an immutable
-:class:`Snapshot` (tens of microseconds, at the render rate only).
+at the end of every tick it appends one row of plot samples (a few microseconds) and samples
+the Plot elements of ``ctl.gui``, and, when the render thread has asked for one, it copies what
+a frame needs into an immutable :class:`Snapshot` (tens of microseconds, at the render rate
+only), the values of the ``ctl.gui`` elements read by their getters included.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from typing import Any
 import numpy as np
 
 from fsm_balance.control.metrics import cop_in_surface
+from fsm_balance.gui.element_values import GuiFrame, PlotRings, read_values
 from fsm_balance.solver.task import FrameTask
 
 MIN_NORMAL_FORCE = 5.0  # [N] below this a contact counts as lifted (same as the metrics)
@@ -38,7 +40,7 @@ class TaskView:
 
 @dataclass(frozen=True)
 class ContactView:
-    """A contact of the controller's set, with its measured (and reference) wrench."""
+    """A contact of the controller's set, with its measured wrench."""
 
     surface: str
     env_surface: str
@@ -47,7 +49,6 @@ class ContactView:
     half_extents: tuple[float, float]  # [m]
     force: np.ndarray | None  # (3,) [N] environment on robot, surface frame
     torque: np.ndarray | None  # (3,) [N.m] surface frame, about its origin
-    force_ref: np.ndarray | None  # (3,) [N] world, published by the compliant balance
 
     @property
     def loaded(self) -> bool:
@@ -65,22 +66,6 @@ class ContactView:
         hx, hy = self.half_extents
         local = np.array([[-hx, -hy, 0.0], [hx, -hy, 0.0], [hx, hy, 0.0], [-hx, hy, 0.0]])
         return self.position + local @ self.rotation.T
-
-
-@dataclass(frozen=True)
-class BalanceView:
-    """The running CompliantBalance state's tuning knobs."""
-
-    ident: int  # id() of the state object: a new state rebuilds the folder
-    name: str
-    enabled: bool
-    captured: bool
-    surfaces: tuple[str, ...]
-    w: dict[str, tuple[np.ndarray, np.ndarray]]  # surface -> (force (3,), moment (3,)) trade-off weights
-    q_scale: dict[str, float]
-    gain_ms: float
-    gain_method: str
-    gain_count: int
 
 
 @dataclass(frozen=True)
@@ -112,7 +97,7 @@ class Snapshot:
     contacts: tuple[ContactView, ...]
     fsm: tuple[FsmView, ...]
     tasks: tuple[TaskView, ...]
-    balance: BalanceView | None
+    gui: GuiFrame  # the elements of ctl.gui and their values
     pushes: tuple[tuple[str, np.ndarray], ...]  # active pushes: (body, force [N] world)
 
 
@@ -132,14 +117,6 @@ def _task_view(task: Any) -> TaskView:
                     float(task.eval()), target, position, rotation)
 
 
-def _balance_view(balance: Any) -> BalanceView:
-    surfaces = tuple(getattr(balance, "active", ()) or ())
-    w = {s: tuple(np.array(x, dtype=float) for x in balance.effective_w(s)) for s in surfaces}
-    return BalanceView(id(balance), balance.name, bool(balance.enabled), bool(getattr(balance, "captured", False)),
-                       surfaces, w, dict(balance.Q_scale), float(getattr(balance, "gain_ms", 0.0)),
-                       str(getattr(balance, "gain_method", "")), int(getattr(balance, "gain_count", 0)))
-
-
 def capture(ctl: Any, generation: int) -> Snapshot:
     """Copy what a frame needs out of the controller (call from the control thread only)."""
     sim, data = ctl.sim, ctl.sim.data
@@ -150,17 +127,14 @@ def capture(ctl: Any, generation: int) -> Snapshot:
         if s not in sites or s not in ctl.module.surfaces:
             continue
         w = ctl.observation.wrenches.get(s)
-        ref = ctl.signals.get(f"balance/{s}/force_ref")
         sid = sites[s]
         contacts.append(ContactView(
             s, contact.env_surface, data.site_xmat[sid].reshape(3, 3).copy(), data.site_xpos[sid].copy(),
             ctl.module.surfaces[s].half_extents,
             None if w is None else np.array(w[0], dtype=float), None if w is None else np.array(w[1], dtype=float),
-            None if ref is None else np.array(ref, dtype=float),
         ))
     fsm = tuple(FsmView(ex.name, ex.curr_state, ex.next_state, bool(ex.waiting), bool(ex.complete), ex.state is not None)
                 for ex in ctl.executors)
-    balance = getattr(ctl, "balance", None)
     now = ctl.time
     pushes = tuple((p["body"], np.array(p["force"], dtype=float)) for p in ctl.pushes[-8:]
                    if p["time"] <= now < p["time"] + p["duration"])
@@ -170,14 +144,14 @@ def capture(ctl: Any, generation: int) -> Snapshot:
         com=np.array(ctl.real.com(), dtype=float),
         com_reference=None if ctl.com_reference is None else np.array(ctl.com_reference, dtype=float),
         contacts=tuple(contacts), fsm=fsm, tasks=tuple(_task_view(t) for t in ctl.solver.tasks),
-        balance=None if balance is None else _balance_view(balance), pushes=pushes,
+        gui=read_values(ctl.gui), pushes=pushes,
     )
 
 
 class PlotBuffer:
-    """A ring of per-tick samples: time, CoM error (3), then per surface CoP x/y, measured and reference normal force."""
+    """A ring of per-tick samples: time, CoM error (3), then per surface CoP x/y and normal force."""
 
-    PER_SURFACE = ("cop_x", "cop_y", "fn", "fn_ref")
+    PER_SURFACE = ("cop_x", "cop_y", "fn")
 
     def __init__(self, surfaces: list[str], history: int = PLOT_HISTORY) -> None:
         self.surfaces = list(surfaces)
@@ -198,18 +172,13 @@ class PlotBuffer:
         row[0] = ctl.time
         if ctl.com_reference is not None:
             row[1:4] = ctl.real.com() - ctl.com_reference
-        signals = ctl.signals
         for i, s in enumerate(self.surfaces):
             o = 4 + len(self.PER_SURFACE) * i
-            stats = signals.get(f"contact/{s}")
-            if stats is not None:
-                if float(stats["normal_force"]) > MIN_NORMAL_FORCE:
-                    row[o], row[o + 1] = stats["cop_x"], stats["cop_y"]
-                row[o + 2] = stats["normal_force"]
-            ref = signals.get(f"balance/{s}/force_ref")
-            if ref is not None:
-                normal = ctl.real.frame_pose(s)[0][:, 2]
-                row[o + 3] = float(normal @ np.asarray(ref, dtype=float))
+            sample = ctl.contact_samples.get(s)
+            if sample is not None:
+                if sample.normal_force > MIN_NORMAL_FORCE:
+                    row[o], row[o + 1] = sample.cop
+                row[o + 2] = sample.normal_force
         with self._lock:
             self._rows[self._next] = row
             self._next = (self._next + 1) % len(self._rows)
@@ -232,6 +201,7 @@ class Sampler:
 
     def __init__(self, surfaces: list[str]) -> None:
         self.plots = PlotBuffer(surfaces)
+        self.element_plots = PlotRings()  # the Plot elements of ctl.gui
         self.generation = 0
         self._want = threading.Event()
         self._cv = threading.Condition()
@@ -239,6 +209,7 @@ class Sampler:
 
     def __call__(self, ctl: Any) -> None:
         self.plots.append(ctl)
+        self.element_plots.append(ctl.gui, ctl.time)
         if self._want.is_set():
             self._want.clear()
             self.publish(ctl)

@@ -11,12 +11,13 @@ import pytest
 from fsm_balance.gui.folders import push_force
 from fsm_balance.gui.host import PanelError
 from fsm_balance.gui.scene import convex_hull_2d, support_polygon
+from fsm_balance.control.metrics import ContactSample
 from fsm_balance.gui.snapshot import ContactView, PlotBuffer
 
 
 def _foot(x: float, y: float, fz: float = 300.0, torque: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> ContactView:
     return ContactView("Foot", "floor", np.eye(3), np.array([x, y, 0.0]), (0.1, 0.05),
-                       np.array([0.0, 0.0, fz]), np.array(torque), None)
+                       np.array([0.0, 0.0, fz]), np.array(torque))
 
 
 def test_convex_hull_drops_inner_and_collinear_points() -> None:
@@ -63,15 +64,14 @@ def test_free_push_direction_is_a_normalised_world_vector() -> None:
 
 def test_plot_buffer_window_and_decimation() -> None:
     buf = PlotBuffer(["LeftFoot"], history=100)
-    real = SimpleNamespace(com=lambda: np.array([0.1, 0.0, 0.8]), frame_pose=lambda s: (np.eye(3), np.zeros(3)))
+    real = SimpleNamespace(com=lambda: np.array([0.1, 0.0, 0.8]))
+    sample = ContactSample(np.array([0.01, -0.02]), 0.05, 0.1, 300.0)
     for i in range(150):
-        ctl = SimpleNamespace(time=0.01 * i, com_reference=np.array([0.0, 0.0, 0.8]), real=real,
-                              signals={"contact/LeftFoot": {"cop_x": 0.01, "cop_y": -0.02, "normal_force": 300.0},
-                                       "balance/LeftFoot/force_ref": np.array([0.0, 0.0, 310.0])})
+        ctl = SimpleNamespace(time=0.01 * i, com_reference=np.array([0.0, 0.0, 0.8]), real=real, contact_samples={"LeftFoot": sample})
         buf.append(ctl)
     rows = buf.window(0.5, 1000)
     assert rows[0, 0] == pytest.approx(0.99) and rows[-1, 0] == pytest.approx(1.49)  # oldest first, last 0.5 s
-    np.testing.assert_allclose(rows[-1, 1:], [0.1, 0.0, 0.0, 0.01, -0.02, 300.0, 310.0])
+    np.testing.assert_allclose(rows[-1, 1:], [0.1, 0.0, 0.0, 0.01, -0.02, 300.0])
     assert len(buf.window(10.0, 10)) <= 10 and buf.window(10.0, 10)[-1, 0] == pytest.approx(1.49)
     buf.clear()
     assert len(buf.window(1.0, 10)) == 0
