@@ -119,6 +119,7 @@ class AddContact(State):
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
+        ctl.logger.add(self, f"add_contact/{cfg.surface}/force", lambda: self.normal_force(ctl), unit="N")  # measured normal force
         self.spec = ContactSpec(robot_surface=cfg.surface, env_surface=cfg.env_surface, dof=cfg.dof, friction=cfg.friction)
         self.elapsed = 0.0  # [s]
         self.stop_elapsed = 0.0  # [s]
@@ -210,8 +211,6 @@ class AddContact(State):
                 ctl.fsm_event("add_contact_done", {"state": self.name, "surface": cfg.surface, "reason": self.reason,
                                                    "force": fz, "cop": self.cop.tolist(), "elapsed": self.elapsed})
                 return True
-        if fz is not None:
-            ctl.publish(f"add_contact/{cfg.surface}/force", fz)
         return False
 
     def _levelled(self, ctl: Any) -> bool:

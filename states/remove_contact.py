@@ -81,6 +81,7 @@ class RemoveContact(State):
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
+        ctl.logger.add(self, f"remove_contact/{cfg.surface}/force", lambda: self.normal_force(ctl), unit="N")  # measured normal force
         self.elapsed = 0.0  # [s] in the current phase
         self.phase = "unload"
         self.task = None
@@ -124,8 +125,6 @@ class RemoveContact(State):
             return True
         self.elapsed += ctl.dt
         fz = self.normal_force(ctl)
-        if fz is not None:
-            ctl.publish(f"remove_contact/{cfg.surface}/force", fz)
         if self.phase == "unload":
             self.unload_travel = self._move(0.0, cfg.unload_velocity)
             if cfg.force is None or (fz is not None and fz <= cfg.force):
