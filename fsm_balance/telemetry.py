@@ -12,7 +12,7 @@ sampler hook). Setters and callbacks of GUI elements are *not* called by the ren
 panel posts them (``ctl.post``) and the next tick applies them, so a user's action is ordered and
 logged like a scripted one.
 
-Log entry names are ``/``-separated paths (``balance/com/error``); each becomes a rerun entity
+Log entry names are ``/``-separated paths (``stabilizer/dcm/error``); each becomes a rerun entity
 (``/<name>``), with one scalar series per component (``labels``).
 """
 
@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 Value = float | np.ndarray
-Getter = Callable[[], "Value | None"]  # None: no sample this tick (NaN in the log)
+Getter = Callable[[], "Value | None"]  # None: no sample this tick (a gap in the log)
 
 
 class TelemetryError(ValueError):
@@ -69,7 +69,7 @@ class Logger:
         """Log ``getter()`` every tick under ``name``: a scalar, a vector with ``labels`` (x, y, z, ...),
         or an unlabelled vector of ``size`` components."""
         if not name or name.startswith("/") or name.endswith("/"):
-            raise TelemetryError(f"log entry name '{name}': a non-empty path like 'balance/com/error' (no leading or trailing '/')")
+            raise TelemetryError(f"log entry name '{name}': a non-empty path like 'stabilizer/dcm/error' (no leading or trailing '/')")
         held = self._entries.get(name)
         if held is not None and held[0] is not source:
             raise TelemetryError(f"log entry '{name}' is already logged by {_who(held[0])}; pick another name or remove it first")
@@ -160,8 +160,9 @@ class Plot:
 @dataclass(frozen=True)
 class Arrow:
     """A 3D arrow in the panel's scene (e.g. a reference force at a contact), from ``origin()``
-    [m, world] along ``vector()`` (world; a force [N] is drawn with the panel's force scale).
-    Either getter may return None: nothing is drawn that frame."""
+    [m, world] along ``vector()`` (world). A force [N] (``force=True``) is drawn like the
+    measured contact forces: at the panel's force scale, ending at ``origin`` (its point of
+    application). Either getter may return None: nothing is drawn that frame."""
 
     name: str
     origin: Callable[[], np.ndarray | None]

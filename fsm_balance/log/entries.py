@@ -8,7 +8,8 @@ of numpy floats, the getters called in order, nothing sent until a flush.
 Layout changes (``ctl.logger.version`` moved, or a new controller): the current tables are
 closed and kept until the next flush, new ones are laid out from the entries that exist now. An
 entry that appears starts its series there, one that goes stops it; at a flush, an entity's
-rows from every table it was in are concatenated and sent once (``rr.send_columns``). A getter
+rows from every table it was in are concatenated into one send job (``rr.send_columns``, ~0.2
+ms of CPU per entity: the recorder spreads the jobs over the next ticks). A getter
 that returns None leaves a gap (no row) in its series; NaN values are written as NaN.
 ``LogEntry.rate`` [Hz] decimates an entry to every ``round(1 / (rate dt))``-th tick.
 """
@@ -16,8 +17,9 @@ that returns None leaves a gap (no row) in its series; NaN values are written as
 from __future__ import annotations
 
 from collections import defaultdict
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import rerun as rr
@@ -28,6 +30,7 @@ SIM_TIME = "sim_time"  # duration timeline [s]
 TICK = "tick"  # sequence timeline
 
 Key = tuple[str, tuple[str, ...], int]  # (name, labels, size): one series across layouts
+Job = Callable[[rr.RecordingStream], None]  # sends buffered rows (copies) to a recording
 
 
 def entity(*parts: str) -> str:
@@ -144,8 +147,8 @@ class EntryLog:
             if tick % table.every == 0:
                 table.sample(t, tick)
 
-    def flush(self, rec: rr.RecordingStream) -> None:
-        """Send every buffered row: one ``send_columns`` per entity."""
+    def take(self) -> list[Job]:
+        """Every buffered row, emptied: one send job per entry (its entities)."""
         tables = self.closed + self.tables
         parts: dict[Key, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
         for table in tables:
@@ -155,18 +158,17 @@ class EntryLog:
                 part = table.rows(slot)
                 if len(part[0]):
                     parts[key_of(slot.entry)].append(part)
-        for key, series in parts.items():
-            _send(rec, self.entities[key], series)
         self.closed = []
         for table in self.tables:
             table.n = 0
+        return [partial(_send, paths=self.entities[key], series=series) for key, series in parts.items()]
 
     def names(self) -> Iterable[str]:
         """Every entry name logged so far."""
         return (k[0] for k in self.entities)
 
 
-def _send(rec: rr.RecordingStream, paths: list[str], series: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
+def _send(rec: rr.RecordingStream, *, paths: list[str], series: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
     if len(series) == 1:
         t, tick, values = series[0]
     else:

@@ -3,9 +3,10 @@
 ``Recorder(path)`` opens the file; the controller calls :meth:`Recorder.record` at the end of
 every tick and the runner :meth:`Recorder.close` once, with the run summary. ``record`` calls
 the getters of whatever ``ctl.logger`` holds and copies the numbers into numpy rows
-(:mod:`fsm_balance.log.entries`; a ``rec.log`` per value would cost ~30 µs each); once per
-simulated second and at close the rows go to rerun with its column API (``rr.send_columns``).
-Run with or without the panel, every run writes one.
+(:mod:`fsm_balance.log.entries`; a ``rec.log`` per value would cost ~30 µs each). Once per
+simulated second the buffered rows become send jobs, one per entity, handed to rerun's column
+API (``rr.send_columns``) a few per tick over the next half period, so no tick pays for all of
+them; at close every job left is sent. Run with or without the panel, every run writes one.
 
 Timelines: ``sim_time`` (duration) is the tick's time, i.e. the time of the observation the
 tick acted on and of the FSM events it emitted (mc_rtc's ``t``: the first row is t = 0);
@@ -68,6 +69,7 @@ import json
 import math
 import time as _time
 import uuid
+from collections import deque
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Protocol
@@ -75,7 +77,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 import rerun as rr
 
-from fsm_balance.log.entries import SIM_TIME, EntryLog, entity
+from fsm_balance.log.entries import SIM_TIME, EntryLog, Job, entity
 from fsm_balance.log.events import TextLog
 from fsm_balance.log.meta import blueprint, metadata
 from fsm_balance.log.reader import LogError
@@ -117,6 +119,8 @@ class Recorder:
         self.entries: EntryLog | None = None
         self.world: World | None = None
         self.texts = TextLog(self.rec)
+        self._jobs: deque[Job] = deque()  # rows of the last flush waiting to be sent
+        self._jobs_per_tick = 1
 
     # -- start ---------------------------------------------------------------------------------
     def _start(self, ctl: Controller) -> None:
@@ -169,6 +173,8 @@ class Recorder:
         self.world.sample(ctl, t, tick)
         if (tick + 1) % self.capacity == 0:
             self._flush()
+        for _ in range(min(self._jobs_per_tick, len(self._jobs))):
+            self._jobs.popleft()(self.rec)
         elapsed = _time.perf_counter() - start
         self.calls += 1
         self.record_seconds += elapsed
@@ -177,9 +183,10 @@ class Recorder:
 
     # -- flush and close -----------------------------------------------------------------------
     def _flush(self) -> None:
+        """The buffered rows as send jobs, to be sent over the next half flush period."""
         assert self.entries is not None and self.world is not None
-        self.entries.flush(self.rec)
-        self.world.flush(self.rec)
+        self._jobs.extend(self.entries.take() + self.world.take())
+        self._jobs_per_tick = -(-len(self._jobs) // max(1, self.capacity // 2))
 
     def _limits(self, ctl: Controller) -> None:
         """Sole limits of every contact with CoP samples, as two-point lines over the run."""
@@ -206,6 +213,8 @@ class Recorder:
             self._attach(ctl)
         self.texts.update(ctl, self._t_last, self._tick_offset + ctl.ticks - 1)
         self._flush()
+        while self._jobs:
+            self._jobs.popleft()(self.rec)
         self._limits(ctl)
         self.rec.log("/meta/summary", rr.TextDocument(_summary_text(summary), media_type=rr.MediaType.TEXT), static=True)
         self.rec.flush()

@@ -2,17 +2,18 @@
 
 Sampled at ``pose_rate`` [Hz] (reading pinocchio's placements costs ~40 µs per robot), each
 part on its own tick of the cycle so no tick pays for all of them; buffered as numpy rows and
-sent at each flush with rerun's column API (``Transform3D``, ``Points3D``, ``LineStrips3D``).
+sent after each flush with rerun's column API (``Transform3D``, ``Points3D``, ``LineStrips3D``).
 """
 
 from __future__ import annotations
 
+from functools import partial
 from typing import TYPE_CHECKING
 
 import numpy as np
 import rerun as rr
 
-from fsm_balance.log.entries import SIM_TIME, TICK
+from fsm_balance.log.entries import SIM_TIME, TICK, Job
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
@@ -42,13 +43,13 @@ class Rows:
         self.n = n + 1
         return self.values[n]
 
-    def take(self) -> tuple[list[rr.TimeColumn], np.ndarray] | None:
-        """(time columns, values (n, width) copy) of the buffered rows, emptied; None when empty."""
+    def take(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(t, tick, values (n, width)), copies of the buffered rows, emptied; None when empty."""
         n = self.n
         if n == 0:
             return None
         self.n = 0
-        return [rr.TimeColumn(SIM_TIME, duration=self.t[:n].copy()), rr.TimeColumn(TICK, sequence=self.tick[:n].copy())], self.values[:n].copy()
+        return self.t[:n].copy(), self.tick[:n].copy(), self.values[:n].copy()
 
 
 def skeleton_segments(model: RobotModel) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int]], list[int]]:
@@ -135,24 +136,30 @@ class World:
             r[n + k, 0] = pts[j]
             r[n + k, 1] = oMf[fid].translation
 
-    def flush(self, rec: rr.RecordingStream) -> None:
-        if (part := self.base.take()) is not None:
-            index, v = part
-            rec.send_columns("/world/robot/base", indexes=index, columns=rr.Transform3D.columns(translation=v[:, :3], quaternion=v[:, 3:7]))
-        for path, rows in (("/world/com", self.com), ("/world/com_reference", self.com_reference)):
+    def take(self) -> list[Job]:
+        """Send jobs for every buffered row, emptied."""
+        jobs: list[Job] = []
+        for path, rows, kind in (("/world/robot/base", self.base, "transform"), ("/world/com", self.com, "points"),
+                                 ("/world/com_reference", self.com_reference, "points")):
             if (part := rows.take()) is not None:
-                index, v = part
-                rec.send_columns(path, indexes=index, columns=rr.Points3D.columns(positions=v))
+                jobs.append(partial(_send, path=path, part=part, kind=kind, strips=1))
         for which, rows in self.skeletons.items():
-            self._strips(rec, f"/world/{which}/skeleton", rows, self.n_segments[which], 2)
-        self._strips(rec, "/world/robot/surfaces", self.surface_rows, len(self.surfaces), 5)
+            if (part := rows.take()) is not None and self.n_segments[which]:
+                jobs.append(partial(_send, path=f"/world/{which}/skeleton", part=part, kind="strips", strips=self.n_segments[which]))
+        if (part := self.surface_rows.take()) is not None and self.surfaces:
+            jobs.append(partial(_send, path="/world/robot/surfaces", part=part, kind="strips", strips=len(self.surfaces)))
+        return jobs
 
-    @staticmethod
-    def _strips(rec: rr.RecordingStream, path: str, rows: Rows, strips: int, points: int) -> None:
-        """``strips`` line strips of ``points`` 3D points per row."""
-        part = rows.take()
-        if part is None or strips == 0:
-            return
-        index, v = part
+
+def _send(rec: rr.RecordingStream, *, path: str, part: tuple[np.ndarray, np.ndarray, np.ndarray], kind: str, strips: int) -> None:
+    """One entity's rows: a base pose (translation, quaternion xyzw), points, or ``strips`` line strips a row."""
+    t, tick, v = part
+    index = [rr.TimeColumn(SIM_TIME, duration=t), rr.TimeColumn(TICK, sequence=tick)]
+    if kind == "transform":
+        columns = rr.Transform3D.columns(translation=v[:, :3], quaternion=v[:, 3:7])
+    elif kind == "points":
+        columns = rr.Points3D.columns(positions=v)
+    else:
+        points = v.shape[1] // (3 * strips)
         columns = rr.LineStrips3D.columns(strips=v.reshape(-1, points, 3)).partition([strips] * v.shape[0])
-        rec.send_columns(path, indexes=index, columns=columns)
+    rec.send_columns(path, indexes=index, columns=columns)
