@@ -141,3 +141,61 @@ def test_pause_and_reset_are_panel_flags(live: tuple[Any, Any, ViserWsClient]) -
         assert time.monotonic() - t0 < 10.0, "Reset did not reach the panel"
         time.sleep(0.01)
     assert not panel.take_reset()  # once per press
+
+
+class _Component:
+    """A user's component with one element of every kind (no plugin state: registered directly)."""
+
+    def __init__(self) -> None:
+        self.enabled = False
+        self.gain = 1.0
+        self.offset = np.zeros(3)
+        self.clicks = 0
+
+    def elements(self) -> tuple[Any, ...]:
+        from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput, Plot
+
+        return (Label("status", lambda: f"clicked {self.clicks} times"),
+                Checkbox("On", lambda: self.enabled, lambda v: setattr(self, "enabled", v)),
+                NumberInput("Gain", lambda: self.gain, lambda v: setattr(self, "gain", v), min=0.0, max=5.0),
+                ArrayInput("Offset", lambda: self.offset, lambda v: setattr(self, "offset", np.array(v))),
+                Button("Click", lambda: setattr(self, "clicks", self.clicks + 1)),
+                Plot("Gain plot", (("gain", lambda: self.gain),)),
+                Arrow("push", lambda: np.zeros(3), lambda: np.array([0.0, 0.0, 100.0])))
+
+
+def test_gui_elements_render_and_edits_go_through_the_tick(live: tuple[Any, Any, ViserWsClient]) -> None:
+    ctl, panel, client = live
+    comp = _Component()
+    ctl.gui.add(comp, ("Mine", "Inner"), *comp.elements())
+    _tick_until(ctl, lambda: client._match("Gain", "Number", "Inner") is not None)
+    assert client._inside(client.entry("Gain", "Number"), "Mine")  # nested folders
+    assert client.entry("Offset", "Vector3", within="Inner") and client.entry("On", "Checkbox", within="Inner")
+    assert any(e["type"] == "Uplot" and client._inside(e, "Inner") for e in client.gui.values())
+    client.set_value("Gain", 2.5, "Number", within="Inner")
+    client.set_value("On", True, "Checkbox", within="Inner")
+    client.set_value("Offset", (0.1, 0.2, 0.3), "Vector3", within="Inner")
+    client.click("Click", within="Inner")
+    _drain(ctl, client, "gui")
+    t0 = time.monotonic()
+    while len(ctl.commands.queue) < 4:
+        assert time.monotonic() - t0 < 10.0, "the edits were not all posted"
+        time.sleep(0.01)
+    assert comp.gain == 1.0 and comp.clicks == 0  # nothing applied outside the tick
+    ctl.tick()
+    assert comp.gain == 2.5 and comp.enabled and comp.clicks == 1
+    np.testing.assert_allclose(comp.offset, [0.1, 0.2, 0.3])
+    events = [e for e in ctl.events if e["kind"] == "panel" and e["command"] == "gui"]
+    assert {e["element"] for e in events[-4:]} == {"Gain", "On", "Offset", "Click"}
+    assert all(e["category"] == "Mine/Inner" for e in events[-4:])
+
+    def shown(c: ViserWsClient) -> bool:
+        return any(e["type"] == "Markdown" and e["props"].get("_markdown") == "clicked 1 times" for e in c.gui.values())
+
+    _tick_until(ctl, lambda: shown(client))  # the getter's new value reaches the browser
+    _tick_until(ctl, lambda: "element_Mine_Inner_push" in panel.overlays._arrows)
+    comp.gain = 4.0  # the component changes its value by itself: the widget follows
+    _tick_until(ctl, lambda: client.value("Gain", "Number", within="Inner") == 4.0)
+    ctl.gui.remove(comp)
+    _tick_until(ctl, lambda: client._match("Gain", "Number", None) is None and client._match("Mine", None, None) is None)
+    _tick_until(ctl, lambda: not panel.overlays._arrows)

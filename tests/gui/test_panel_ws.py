@@ -1,8 +1,9 @@
 """``fsm-balance run`` with the panel, driven over viser's websocket protocol (no browser).
 
 One StepByStep scenario (Stand → Balance): the test pushes the robot, presses "Next state",
-tunes and recomputes the compliant balance gain, pauses and resumes, then checks the summary
-JSON and the .rrd log. A second run presses "Reset" and checks the scenario restarted.
+tunes and recomputes the compliant balance gain in the folder the balance state registers in
+``ctl.gui`` ("Compliant balance"), pauses and resumes, then checks the summary JSON and the .rrd
+log. A second run presses "Reset" and checks the scenario restarted.
 """
 
 from __future__ import annotations
@@ -80,10 +81,11 @@ def test_push_next_state_balance_pause(panel_run) -> None:
         c.click("Push")
         c.click("Next state")
         assert c.wait_for(lambda c: c.value("Current state", "Text") == "Balance", 30.0)
-        assert c.wait_for(lambda c: _markdown(c, r"\*\*Balance\*\*: running") is not None, 30.0), "no balance reference"
+        c.find("Recompute gain", "Button", within="Compliant balance", timeout=30.0)
+        t_balance = _sim_time(c)
+        assert c.wait_for(lambda c: _sim_time(c) > t_balance + 1.0, 30.0)  # past the reference capture (settle_time 0.2 s)
         c.set_value("Q scale com", 2.0, "Number", within="Compliant balance")
-        c.click("Recompute gain")
-        assert c.wait_for(lambda c: _markdown(c, r"last \*Recompute gain\*: [0-9.]+ ms") is not None, 30.0)
+        c.click("Recompute gain", within="Compliant balance")
         c.click("Pause")
         assert c.wait_for(lambda c: c._match("Resume", "Button", None) is not None, 10.0)
         time.sleep(0.6)
@@ -106,9 +108,10 @@ def test_push_next_state_balance_pause(panel_run) -> None:
     assert any(text.startswith("push WAIST_R_S") and text.endswith("(panel)") for text in pushes), pushes
     events = [text for _t, _level, text in read_events(run.log, "/fsm/events")]
     assert "start Stand" in events and "start Balance" in events
-    commands = [text.split()[0] for _t, _level, text in read_events(run.log, "/panel")]
-    for command in ("push", "next", "balance_q_scale", "balance_recompute"):
-        assert command in commands, commands
+    commands = [text for _t, _level, text in read_events(run.log, "/panel")]
+    assert [text.split()[0] for text in commands[:2]] == ["push", "next"], commands
+    assert "gui category=Compliant balance element=Q scale com value=2.0" in commands, commands
+    assert "gui category=Compliant balance element=Recompute gain" in commands, commands
 
 
 @pytest.mark.slow

@@ -140,13 +140,13 @@ def test_reader_errors(tmp_path: Path, half_sitting_run: LoggedRun) -> None:
 
 
 def test_balance_signals_and_reference_wrench(balance_run: LoggedRun) -> None:
-    """The balance state's published signals land under their keys; its reference wrench (world
-    axes) is turned into the surface frame, so at capture it equals the measured wrench."""
+    """The balance state's log entries land under their names (unlabelled vectors: one
+    multi-channel entity); its reference wrench (surface frame) at capture equals the measured one."""
     log = RunLog(balance_run.rrd)
     _t, x = log.scalars("/balance/x")
     _t, u = log.scalars("/balance/u")
-    assert x.ndim == 2 and x.shape[1] > 3 and u.ndim == 2  # vectors longer than 3: one multi-channel entity
-    assert log.has("/balance/LeftFoot/force_ref/z") and log.has("/balance/RightFoot/moment/x")
+    assert x.ndim == 2 and x.shape[1] > 3 and u.ndim == 2
+    assert log.has("/contacts/LeftFoot/reference/moment/x") and log.has("/contacts/RightFoot/reference/force/x")
     for foot in ("LeftFoot", "RightFoot"):
         t_err, err = log.scalars(f"/contacts/{foot}/normal_force_error")
         t_ref, f_ref = log.scalars(f"/contacts/{foot}/reference/force/z")
