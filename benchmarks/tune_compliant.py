@@ -62,8 +62,8 @@ def run_once(config: str, overrides: list[str], duration: float, trace: bool = F
             ref = ctl.com_reference if ctl.com_reference is not None else com
             row = [ctl.time, com[0] - ref[0], com[1] - ref[1], com[2] - ref[2]]
             for s in ("LeftFoot", "RightFoot"):
-                st = ctl.signals.get(f"contact/{s}", {})
-                row += [st.get("cop_x", math.nan), st.get("cop_y", math.nan), st.get("normal_force", math.nan), st.get("friction_ratio", math.nan)]
+                st = ctl.contact_samples.get(s)
+                row += [math.nan] * 4 if st is None else [*st.cop, st.normal_force, st.friction_ratio]
             rows.append(row)
         if ctl.sim_fell:
             ctl.status = ctl.sim_status

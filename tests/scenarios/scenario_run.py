@@ -43,14 +43,14 @@ def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) ->
     while ctl.time < duration - 1e-9 and not ctl.sim_fell:
         ctl.tick()
         times.append(ctl.time)
-        e = ctl.signals.get("com_error")
+        e = ctl.com_error
         com_err.append(float("nan") if e is None else float(e))
-        row: dict[str, Any] = {}
-        for k, v in ctl.signals.items():
-            if k.startswith("contact/"):
-                row[k[8:]] = v
-            elif k.startswith("balance/") and k.endswith("/force_ref"):
-                row["ref/" + k.split("/")[1]] = float(np.asarray(v)[2])
+        row: dict[str, Any] = {s: {"normal_force": c.normal_force, "cop_margin": c.cop_margin, "friction_ratio": c.friction_ratio}
+                               for s, c in ctl.contact_samples.items()}
+        for entry in ctl.logger.entries():  # a state's reference wrench (surface frame): its normal force
+            parts = entry.name.split("/")
+            if len(parts) == 4 and parts[0] == "contacts" and parts[2:] == ["reference", "force"] and (f := entry.getter()) is not None:
+                row["ref/" + parts[1]] = float(np.asarray(f)[2])
         rows.append(row)
     surfaces = sorted({k for r in rows for k in r if not k.startswith("ref/")})
     contacts = {s: {stat: np.array([r[s][stat] if s in r else np.nan for r in rows])
