@@ -11,13 +11,16 @@ from __future__ import annotations
 
 import threading
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fsm_balance.control.metrics import cop_in_surface
 from fsm_balance.gui.element_values import GuiFrame, PlotRings, read_values
-from fsm_balance.solver.task import FrameTask
+from fsm_balance.solver.task import FrameTask, Task
+
+if TYPE_CHECKING:
+    from fsm_balance.control.controller import Controller
 
 MIN_NORMAL_FORCE = 5.0  # [N] below this a contact counts as lifted (same as the metrics)
 PLOT_HISTORY = 2400  # ticks kept for the live plots (12 s at 5 ms)
@@ -101,7 +104,7 @@ class Snapshot:
     pushes: tuple[tuple[str, np.ndarray], ...]  # active pushes: (body, force [N] world)
 
 
-def _task_view(task: Any) -> TaskView:
+def _task_view(task: Task) -> TaskView:
     target: str | None = None
     position = rotation = None
     if getattr(task, "stiffness", 0.0) > 0.0:
@@ -117,7 +120,7 @@ def _task_view(task: Any) -> TaskView:
                     float(task.eval()), target, position, rotation)
 
 
-def capture(ctl: Any, generation: int) -> Snapshot:
+def capture(ctl: Controller, generation: int) -> Snapshot:
     """Copy what a frame needs out of the controller (call from the control thread only)."""
     sim, data = ctl.sim, ctl.sim.data
     sites = sim.info.surface_sites
@@ -166,7 +169,7 @@ class PlotBuffer:
             self._rows[:] = np.nan
             self._next = self._count = 0
 
-    def append(self, ctl: Any) -> None:
+    def append(self, ctl: Controller) -> None:
         """One row from the tick that just ran (control thread)."""
         row = np.full(self.columns, np.nan)
         row[0] = ctl.time
@@ -207,14 +210,14 @@ class Sampler:
         self._cv = threading.Condition()
         self._latest: Snapshot | None = None
 
-    def __call__(self, ctl: Any) -> None:
+    def __call__(self, ctl: Controller) -> None:
         self.plots.append(ctl)
         self.element_plots.append(ctl.gui, ctl.time)
         if self._want.is_set():
             self._want.clear()
             self.publish(ctl)
 
-    def publish(self, ctl: Any) -> None:
+    def publish(self, ctl: Controller) -> None:
         """Take a snapshot now (control thread, or the runner thread between ticks)."""
         snap = capture(ctl, self.generation)
         with self._cv:

@@ -170,8 +170,10 @@ def test_gui_elements_render_and_edits_go_through_the_tick(live: tuple[Any, Any,
     ctl.gui.add(comp, ("Mine", "Inner"), *comp.elements())
     _tick_until(ctl, lambda: client._match("Gain", "Number", "Inner") is not None)
     assert client._inside(client.entry("Gain", "Number"), "Mine")  # nested folders
-    assert client.entry("Offset", "Vector3", within="Inner") and client.entry("On", "Checkbox", within="Inner")
-    assert any(e["type"] == "Uplot" and client._inside(e, "Inner") for e in client.gui.values())
+    client.find("Offset", "Vector3", within="Inner")
+    client.find("On", "Checkbox", within="Inner")
+    client.find("Click", "Button", within="Inner")
+    assert client.wait_for(lambda c: any(e["type"] == "Uplot" and c._inside(e, "Inner") for e in c.gui.values()), 10.0)
     client.set_value("Gain", 2.5, "Number", within="Inner")
     client.set_value("On", True, "Checkbox", within="Inner")
     client.set_value("Offset", (0.1, 0.2, 0.3), "Vector3", within="Inner")
