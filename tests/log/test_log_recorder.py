@@ -174,3 +174,36 @@ def test_reader_pads_a_vector_that_changes_size(tmp_path: Path) -> None:
     t, v = read_scalars(path, "/v")
     assert v.shape == (8, 3) and np.all(np.isnan(v[:4, 2])) and np.all(v[:4, :2] == 2.0) and np.all(v[4:] == 3.0)
     assert np.all(np.diff(t) > 0)
+
+
+def test_entries_that_come_go_and_decimate(tmp_path: Path) -> None:
+    """The recorder logs whatever ``ctl.logger`` holds: an entry added later starts there, a removed
+    one stops (and starts again when re-added), a None sample is a gap, ``rate`` decimates."""
+    scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
+    path = tmp_path / "entries.rrd"
+    recorder = Recorder(path, flush_period=0.05)  # 10 ticks: layout changes fall inside and across flushes
+    ctl = Controller(scenario, recorder=recorder)
+    owner, slow = object(), object()
+    ctl.logger.add(slow, "mine/slow", lambda: ctl.ticks, rate=50.0)  # every 4th tick at 5 ms
+    ctl.logger.add(slow, "mine/odd", lambda: ctl.ticks if ctl.ticks % 2 else None)
+    for i in range(60):
+        if i in (7, 33):
+            ctl.logger.add(owner, "mine/vec", lambda: (ctl.ticks, -ctl.ticks), labels=("a", "b"))
+            ctl.logger.add(owner, "mine/wide", lambda: np.full(5, float(ctl.ticks)), size=5)
+        if i == 21:
+            assert ctl.logger.remove(owner) == 2
+        ctl.tick()
+    recorder.close(ctl, summary={"note": "entries"})
+    log = RunLog(path)
+    t, a = log.scalars("/mine/vec/a")
+    ticks = np.round(t / DT).astype(int)  # tick index = ticks - 1 at record time
+    np.testing.assert_array_equal(ticks, [*range(7, 21), *range(33, 60)])
+    np.testing.assert_array_equal(a, ticks + 1)
+    np.testing.assert_array_equal(log.scalars("/mine/vec/b")[1], -(ticks + 1))
+    t_wide, wide = log.scalars("/mine/wide")
+    assert wide.shape == (len(ticks), 5) and np.all(wide == (ticks + 1)[:, None])
+    t_slow, v_slow = log.scalars("/mine/slow")
+    np.testing.assert_array_equal(np.round(t_slow / DT).astype(int), np.arange(0, 60, 4))
+    t_odd, v_odd = log.scalars("/mine/odd")
+    np.testing.assert_array_equal(v_odd, np.arange(1, 61, 2))
+    assert len(log.scalars("/joints/q")[0]) == 60  # the framework's entries are untouched by it
