@@ -1,6 +1,6 @@
 """The panel's element folders: whatever ``ctl.gui`` holds, rendered as viser widgets.
 
-One viser folder per category path (nested: ``("Compliant balance", "W LeftFoot")`` is a folder
+One viser folder per category path (nested: ``("My state", "Gains")`` is a folder
 inside a folder), one widget per element: Label → markdown, Checkbox → checkbox, NumberInput →
 number, ArrayInput → vector2/vector3 (text for other sizes), Button → button, Plot → uPlot
 chart. Arrows are drawn in the 3D scene (:class:`~fsm_balance.gui.scene.Overlays`). Everything
