@@ -120,6 +120,9 @@ class Controller(FsmHost):
     def add_contact(self, contact: ContactSpec) -> None:
         if contact.key in self.contacts:
             return
+        for other in self.contacts.values():  # the solver replaces a surface's contact: so do its log entries
+            if other.robot_surface == contact.robot_surface:
+                self.logger.remove(other)
         self.contacts[contact.key] = contact
         self.solver.add_contact(contact)
         log_contact(self, contact)
