@@ -85,7 +85,8 @@ def _run(overrides: list[str], until: float, record: tuple[str, ...] = ()) -> tu
         ctl.tick()
         trace["time"].append(ctl.time)
         for k in record:
-            trace[k].append(np.array(ctl.signals.get(k, np.full(3, np.nan)), dtype=float))
+            value = ctl.logger.get(k).getter() if ctl.logger.has(k) else None  # the state's log entry
+            trace[k].append(np.full(3, np.nan) if value is None else np.array(value, dtype=float))
     return ctl, trace
 
 

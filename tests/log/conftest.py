@@ -17,7 +17,7 @@ def half_sitting_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
 
 @pytest.fixture(scope="session")
 def balance_run(tmp_path_factory: pytest.TempPathFactory) -> LoggedRun:
-    """1.5 s of compliant_standing.yaml: the balance state captures its reference and publishes the LQR signals."""
+    """1.5 s of compliant_standing.yaml: the balance state captures its reference and logs the LQR vectors."""
     return logged_run(tmp_path_factory.mktemp("balance"), ROOT / "configs/compliant_standing.yaml", 1.5, ["perturbations=[]"])
 
 
