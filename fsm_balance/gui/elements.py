@@ -60,6 +60,7 @@ class _Widget:
         self.panel = panel
         self.placed = placed
         self.seen = value
+        self.stale: Any = None  # the value before the user's last edit, until a snapshot shows it applied
         el = placed.element
         self.handle: Any = None
         if isinstance(el, Label):
@@ -109,12 +110,17 @@ class _Widget:
         else:
             value = np.array([float(x) for x in (raw.replace(",", " ").split() if isinstance(raw, str) else raw)])
             shown = value.tolist()
-        self.seen = value
+        self.stale, self.seen = self.seen, value
         self.panel.post("gui", _apply(self.placed, "setter", value), **self._about(value=shown))
 
     def sync(self, value: Any) -> None:
         """Show the controller's value when it changed by itself (not what the user just typed)."""
-        if value is None or self.handle is None or _same(value, self.seen):
+        if value is None or self.handle is None:
+            return
+        if self.stale is not None and _same(value, self.stale):
+            return  # a snapshot taken before the tick applied the user's edit
+        self.stale = None
+        if _same(value, self.seen):
             return
         self.seen = value
         el = self.placed.element
