@@ -106,14 +106,37 @@ class Table:
         self.values = np.resize(self.values, (cap, self.values.shape[1]))
         self.present = np.resize(self.present, (cap, self.present.shape[1]))
 
-    def rows(self, slot: Slot) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(t, tick, values (m, size)) of the rows where ``slot``'s entry had a value (copies)."""
+    def rows(self, slot: Slot, times: Times) -> Part:
+        """The rows where ``slot``'s entry had a value (copies); ``times``: those of every row."""
         n = self.n
         keep = self.present[:n, slot.column]
         values = self.values[:n, slot.offset:slot.offset + slot.size]
         if keep.all():
-            return self.t[:n].copy(), self.tick[:n].copy(), values.copy()
-        return self.t[:n][keep], self.tick[:n][keep], values[keep]
+            return Part(times, values.copy())
+        return Part(Times(self.t[:n][keep], self.tick[:n][keep]), values[keep])
+
+
+class Times:
+    """The times of some rows, and their rerun time columns (built once, shared by the entries
+    sampled on every one of these rows)."""
+
+    def __init__(self, t: np.ndarray, tick: np.ndarray) -> None:
+        self.t = t  # [s]
+        self.tick = tick
+        self._index: list[rr.TimeColumn] | None = None
+
+    def index(self) -> list[rr.TimeColumn]:
+        if self._index is None:
+            self._index = [rr.TimeColumn(SIM_TIME, duration=self.t), rr.TimeColumn(TICK, sequence=self.tick)]
+        return self._index
+
+
+@dataclass(frozen=True)
+class Part:
+    """An entry's rows from one table."""
+
+    times: Times
+    values: np.ndarray  # (rows, size)
 
 
 class EntryLog:
@@ -150,13 +173,14 @@ class EntryLog:
     def take(self) -> list[Job]:
         """Every buffered row, emptied: one send job per entry (its entities)."""
         tables = self.closed + self.tables
-        parts: dict[Key, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = defaultdict(list)
+        parts: dict[Key, list[Part]] = defaultdict(list)
         for table in tables:
             if table.n == 0:
                 continue
+            times = Times(table.t[:table.n].copy(), table.tick[:table.n].copy())
             for slot in table.slots:
-                part = table.rows(slot)
-                if len(part[0]):
+                part = table.rows(slot, times)
+                if len(part.values):
                     parts[key_of(slot.entry)].append(part)
         self.closed = []
         for table in self.tables:
@@ -168,12 +192,13 @@ class EntryLog:
         return (k[0] for k in self.entities)
 
 
-def _send(rec: rr.RecordingStream, *, paths: list[str], series: list[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> None:
+def _send(rec: rr.RecordingStream, *, paths: list[str], series: list[Part]) -> None:
+    """One entry's rows (from one or more layouts) to its entities."""
     if len(series) == 1:
-        t, tick, values = series[0]
+        index, values = series[0].times.index(), series[0].values
     else:
-        t, tick, values = (np.concatenate([s[i] for s in series]) for i in range(3))
-    index = [rr.TimeColumn(SIM_TIME, duration=t), rr.TimeColumn(TICK, sequence=tick)]
+        times = Times(np.concatenate([p.times.t for p in series]), np.concatenate([p.times.tick for p in series]))
+        index, values = times.index(), np.concatenate([p.values for p in series])
     if len(paths) == 1:
         scalars = values[:, 0] if values.shape[1] == 1 else values
         rec.send_columns(paths[0], indexes=index, columns=rr.Scalars.columns(scalars=scalars))
