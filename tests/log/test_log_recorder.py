@@ -207,3 +207,23 @@ def test_entries_that_come_go_and_decimate(tmp_path: Path) -> None:
     t_odd, v_odd = log.scalars("/mine/odd")
     np.testing.assert_array_equal(v_odd, np.arange(1, 61, 2))
     assert len(log.scalars("/joints/q")[0]) == 60  # the framework's entries are untouched by it
+
+
+def test_close_takes_a_typed_summary(tmp_path: Path) -> None:
+    """``close`` writes a mapping, or an object's ``to_json()`` (a dict or a JSON string)."""
+
+    class Summary:
+        def __init__(self, text: bool) -> None:
+            self.text = text
+
+        def to_json(self) -> object:
+            return '{"typed": true}' if self.text else {"typed": True}
+
+    scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
+    for text in (False, True):
+        path = tmp_path / f"typed_{text}.rrd"
+        recorder = Recorder(path)
+        ctl = Controller(scenario, recorder=recorder)
+        ctl.tick()
+        recorder.close(ctl, Summary(text))
+        assert RunLog(path).summary == {"typed": True}
