@@ -50,7 +50,7 @@ def bench(config: Path, seconds: float) -> None:
         steady = values[1:][~flush[1:]]
         print(f"  {label}: mean {values[1:].mean():.3f} ms per call (flushes amortized, first call excluded); "
               f"median {np.median(steady):.3f} ms, p99 {np.percentile(steady, 99):.3f} ms without flushes; "
-              f"flush {values[flush].mean():.1f} ms")
+              f"flush {values[flush].mean():.1f} ms (rows to send jobs; the sends are spread over the next ticks)")
     print(f"  first call (static data, blueprint): {costs[0] * 1e3:.1f} ms; close: {t_close * 1e3:.1f} ms; "
           f"file {size / 1e6:.2f} MB ({size / seconds / 1e6:.2f} MB per simulated s)")
 
