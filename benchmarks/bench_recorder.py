@@ -4,7 +4,7 @@ Run: python benchmarks/bench_recorder.py [CONFIG ...] [--seconds S]
 Wall time includes preemption by other processes; the thread's CPU time does not (rerun's own
 encoder and file-writer threads are not in either).
 Default configs: configs/half_sitting.yaml, and configs/compliant_standing.yaml when present
-(the balance state publishes the LQR vectors, so more signals are logged).
+(the balance state logs the LQR vectors, so more entries are logged).
 """
 
 from __future__ import annotations
@@ -41,21 +41,21 @@ def bench(config: Path, seconds: float) -> None:
 
         summary = run_controller(ctl, Ending(seconds), record)
         t0 = time.perf_counter()
-        recorder.close(ctl, summary.to_json())
+        recorder.close(ctl, summary)
         t_close = time.perf_counter() - t0
         size = path.stat().st_size
     costs, cpu = np.array(wall), np.array(thread)
     ticks = costs.size
-    cap = recorder._capacity
+    cap = recorder.capacity
     flush = np.zeros(ticks, dtype=bool)
     flush[cap - 1::cap] = True
-    print(f"{config.name}: {ticks} ticks ({seconds:g} s simulated), {len(recorder._all_blocks())} buffers, "
+    print(f"{config.name}: {ticks} ticks ({seconds:g} s simulated), {len(ctl.logger.entries())} log entries, "
           f"flush every {cap} ticks")
     for label, values in (("wall", costs * 1e3), ("CPU of the calling thread", cpu * 1e3)):
         steady = values[1:][~flush[1:]]
         print(f"  {label}: mean {values[1:].mean():.3f} ms per call (flushes amortized, first call excluded); "
               f"median {np.median(steady):.3f} ms, p99 {np.percentile(steady, 99):.3f} ms without flushes; "
-              f"flush {values[flush].mean():.1f} ms")
+              f"flush {values[flush].mean():.1f} ms (rows to send jobs; the sends are spread over the next ticks)")
     print(f"  first call (static data, blueprint): {costs[0] * 1e3:.1f} ms; close: {t_close * 1e3:.1f} ms; "
           f"file {size / 1e6:.2f} MB ({size / seconds / 1e6:.2f} MB per simulated s)")
 

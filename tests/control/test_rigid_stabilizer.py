@@ -86,7 +86,8 @@ def _run(overrides: list[str], until: float, record: tuple[str, ...] = ()) -> tu
     def sample(ctl: Controller) -> None:
         trace["time"].append(ctl.time)
         for k in record:
-            trace[k].append(ctl.logger.get(k).sample() if ctl.logger.has(k) else np.full(3, np.nan))
+            value = ctl.logger.get(k).getter() if ctl.logger.has(k) else None  # the state's log entry
+            trace[k].append(np.full(3, np.nan) if value is None else np.array(value, dtype=float))
 
     run_controller(ctl, Ending(until), sample)
     return ctl, trace

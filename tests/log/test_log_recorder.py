@@ -140,13 +140,13 @@ def test_reader_errors(tmp_path: Path, half_sitting_run: LoggedRun) -> None:
 
 
 def test_balance_signals_and_reference_wrench(balance_run: LoggedRun) -> None:
-    """The balance state's published signals land under their keys; its reference wrench (world
-    axes) is turned into the surface frame, so at capture it equals the measured wrench."""
+    """The balance state's log entries land under their names (unlabelled vectors: one
+    multi-channel entity); its reference wrench (surface frame) at capture equals the measured one."""
     log = RunLog(balance_run.rrd)
     _t, x = log.scalars("/balance/x")
     _t, u = log.scalars("/balance/u")
-    assert x.ndim == 2 and x.shape[1] > 3 and u.ndim == 2  # vectors longer than 3: one multi-channel entity
-    assert log.has("/balance/LeftFoot/force_ref/z") and log.has("/balance/RightFoot/moment/x")
+    assert x.ndim == 2 and x.shape[1] > 3 and u.ndim == 2
+    assert log.has("/contacts/LeftFoot/reference/moment/x") and log.has("/contacts/RightFoot/reference/force/x")
     for foot in ("LeftFoot", "RightFoot"):
         t_err, err = log.scalars(f"/contacts/{foot}/normal_force_error")
         t_ref, f_ref = log.scalars(f"/contacts/{foot}/reference/force/z")
@@ -174,3 +174,56 @@ def test_reader_pads_a_vector_that_changes_size(tmp_path: Path) -> None:
     t, v = read_scalars(path, "/v")
     assert v.shape == (8, 3) and np.all(np.isnan(v[:4, 2])) and np.all(v[:4, :2] == 2.0) and np.all(v[4:] == 3.0)
     assert np.all(np.diff(t) > 0)
+
+
+def test_entries_that_come_go_and_decimate(tmp_path: Path) -> None:
+    """The recorder logs whatever ``ctl.logger`` holds: an entry added later starts there, a removed
+    one stops (and starts again when re-added), a None sample is a gap, ``rate`` decimates."""
+    scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
+    path = tmp_path / "entries.rrd"
+    recorder = Recorder(path, flush_period=0.05)  # 10 ticks: layout changes fall inside and across flushes
+    ctl = Controller(scenario, recorder=recorder)
+    owner, slow = object(), object()
+    ctl.logger.add(slow, "mine/slow", lambda: ctl.ticks, rate=50.0)  # every 4th tick at 5 ms
+    ctl.logger.add(slow, "mine/odd", lambda: ctl.ticks if ctl.ticks % 2 else None)
+    for i in range(60):
+        if i in (7, 33):
+            ctl.logger.add(owner, "mine/vec", lambda: (ctl.ticks, -ctl.ticks), labels=("a", "b"))
+            ctl.logger.add(owner, "mine/wide", lambda: np.full(5, float(ctl.ticks)), size=5)
+        if i == 21:
+            assert ctl.logger.remove(owner) == 2
+        ctl.tick()
+    recorder.close(ctl, summary={"note": "entries"})
+    log = RunLog(path)
+    t, a = log.scalars("/mine/vec/a")
+    ticks = np.round(t / DT).astype(int)  # tick index = ticks - 1 at record time
+    np.testing.assert_array_equal(ticks, [*range(7, 21), *range(33, 60)])
+    np.testing.assert_array_equal(a, ticks + 1)
+    np.testing.assert_array_equal(log.scalars("/mine/vec/b")[1], -(ticks + 1))
+    t_wide, wide = log.scalars("/mine/wide")
+    assert wide.shape == (len(ticks), 5) and np.all(wide == (ticks + 1)[:, None])
+    t_slow, v_slow = log.scalars("/mine/slow")
+    np.testing.assert_array_equal(np.round(t_slow / DT).astype(int), np.arange(0, 60, 4))
+    t_odd, v_odd = log.scalars("/mine/odd")
+    np.testing.assert_array_equal(v_odd, np.arange(1, 61, 2))
+    assert len(log.scalars("/joints/q")[0]) == 60  # the framework's entries are untouched by it
+
+
+def test_close_takes_a_typed_summary(tmp_path: Path) -> None:
+    """``close`` writes a mapping, or an object's ``to_json()`` (a dict or a JSON string)."""
+
+    class Summary:
+        def __init__(self, text: bool) -> None:
+            self.text = text
+
+        def to_json(self) -> object:
+            return '{"typed": true}' if self.text else {"typed": True}
+
+    scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
+    for text in (False, True):
+        path = tmp_path / f"typed_{text}.rrd"
+        recorder = Recorder(path)
+        ctl = Controller(scenario, recorder=recorder)
+        ctl.tick()
+        recorder.close(ctl, Summary(text))
+        assert RunLog(path).summary == {"typed": True}

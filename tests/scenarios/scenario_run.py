@@ -49,17 +49,14 @@ def run(config: str | Path, duration: float, overrides: tuple[str, ...] = ()) ->
 
     def record(ctl: Controller) -> None:
         times.append(ctl.time)
-        e = ctl.signals.get("com_error")
+        e = ctl.com_error
         com_err.append(float("nan") if e is None else float(e))
-        row: dict[str, Any] = {}
-        for k, v in ctl.signals.items():
-            if k.startswith("contact/"):
-                row[k[8:]] = v
-        for entry in ctl.logger.entries():
-            if entry.name.startswith("balance/") and entry.name.endswith("/force_ref"):
-                fz = float(entry.sample()[2])
-                if np.isfinite(fz):
-                    row["ref/" + entry.name.split("/")[1]] = fz
+        row: dict[str, Any] = {s: {"normal_force": c.normal_force, "cop_margin": c.cop_margin, "friction_ratio": c.friction_ratio}
+                               for s, c in ctl.contact_samples.items()}
+        for entry in ctl.logger.entries():  # a state's reference wrench (surface frame): its normal force
+            parts = entry.name.split("/")
+            if len(parts) == 4 and parts[0] == "contacts" and parts[2:] == ["reference", "force"] and (f := entry.getter()) is not None:
+                row["ref/" + parts[1]] = float(np.asarray(f)[2])
         rows.append(row)
 
     summary = run_controller(ctl, Ending(duration), record)
