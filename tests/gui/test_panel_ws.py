@@ -82,8 +82,8 @@ def test_push_next_state_balance_pause(panel_run) -> None:
         c.click("Next state")
         assert c.wait_for(lambda c: c.value("Current state", "Text") == "Balance", 30.0)
         c.find("Recompute gain", "Button", within="Compliant balance", timeout=30.0)
-        t_balance = _sim_time(c)
-        assert c.wait_for(lambda c: _sim_time(c) > t_balance + 1.0, 30.0)  # past the reference capture (settle_time 0.2 s)
+        # the state's status Label (a plugin element) says when the reference is captured
+        assert c.wait_for(lambda c: _markdown(c, r"\*\*Balance\*\*: running") is not None, 30.0), "no balance reference"
         c.set_value("Q scale com", 2.0, "Number", within="Compliant balance")
         c.click("Recompute gain", within="Compliant balance")
         c.click("Pause")
