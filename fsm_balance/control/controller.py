@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import logging
 import queue
-import time as _time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -27,6 +26,7 @@ from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
 from fsm_balance.control.metrics import Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
+from fsm_balance.control.timing import SOLVER_CALL
 from fsm_balance.errors import UnknownNameError
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.host import FsmHost
@@ -162,7 +162,8 @@ class Controller(FsmHost):
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self) -> None:
-        t0 = _time.perf_counter()
+        timer = self.metrics.timer
+        timer.start()
         t_obs = self.time  # [s] the observation's time: metrics and logs are stamped with it
         self._drain()
         self._scripted_pushes()
@@ -171,8 +172,11 @@ class Controller(FsmHost):
         if self.control_mode == "torque":
             self.q, self.v = self.observation.q.copy(), self.observation.v.copy()
         self.robot.update(self.q, self.v)
+        timer.mark("observe")
         self.signals = {}
         self.executor.run(self, keep_state=True)
+        timer.mark("fsm")
+        SOLVER_CALL.lap()  # only this tick's solver calls count
         result = self.solver.solve()
         if result.success:
             self.qdd = result.qdd
@@ -181,21 +185,27 @@ class Controller(FsmHost):
         else:
             self.qp_failures += 1
         self.metrics.qp_ms.append(result.solve_time * 1e3)
+        timer.mark("qp")
+        timer.carve("qp", "solver", SOLVER_CALL.lap())
         self._command(result)
-        t1 = _time.perf_counter()
+        timer.mark("command")
         self.sim.step(self.substeps)
-        self.metrics.sim_ms.append((_time.perf_counter() - t1) * 1e3)
+        timer.mark("physics")
+        self.metrics.sim_ms.append(timer.current("physics"))
         self.time += self.dt
         self.ticks += 1
         if self.executor.complete and self.fsm_done_time == float("inf"):
             self.fsm_done_time = self.time
         self._check_sim()
         self._record_metrics(t_obs)
+        timer.mark("metrics")
         if self.recorder is not None:
             self.recorder.record(self)
+        timer.mark("recorder")
         for hook in self.tick_hooks:
             hook(self)
-        self.metrics.tick_ms.append((_time.perf_counter() - t0) * 1e3)
+        timer.mark("hooks")
+        self.metrics.tick_ms.append(timer.end())
 
     def _command(self, result: Any) -> None:
         if self.control_mode == "position":

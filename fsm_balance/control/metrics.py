@@ -14,6 +14,8 @@ from typing import Any
 
 import numpy as np
 
+from fsm_balance.control.timing import TickTimer
+
 
 def cop_in_surface(force: np.ndarray, torque: np.ndarray) -> np.ndarray:
     """CoP (x, y) [m] in the surface frame from a wrench about the surface origin."""
@@ -79,6 +81,7 @@ class Metrics:
     tick_ms: list[float] = field(default_factory=list)
     qp_ms: list[float] = field(default_factory=list)
     sim_ms: list[float] = field(default_factory=list)
+    timer: TickTimer = field(default_factory=TickTimer)  # per-stage wall time of every tick
     late_ticks: int = 0
     wall_time: float = 0.0  # [s]
 
@@ -114,16 +117,27 @@ class Metrics:
         return {"cop_x": float(cop[0]), "cop_y": float(cop[1]), "cop_margin": margin, "friction_ratio": ratio, "normal_force": float(force[2])}
 
     def timing(self, sim_time: float) -> dict[str, Any]:
-        def med(v: list[float]) -> float | None:
-            return float(np.median(v)) if v else None
+        """Wall-time figures of the run [ms]; the floor is the raw solver call plus the physics
+        steps of a tick (fsm_balance.control.timing), the ratios are tick / floor medians."""
 
+        def med(v: list[float] | np.ndarray) -> float | None:
+            return float(np.median(v)) if len(v) else None
+
+        floor = med(self.timer.floor())
+        tick = med(self.tick_ms)
+        tick_p99 = float(np.percentile(self.tick_ms, 99)) if self.tick_ms else None
         return {
-            "tick_ms_median": med(self.tick_ms),
-            "tick_ms_p99": float(np.percentile(self.tick_ms, 99)) if self.tick_ms else None,
+            "tick_ms_median": tick,
+            "tick_ms_p99": tick_p99,
             "qp_ms_median": med(self.qp_ms),
             "sim_step_ms_median": med(self.sim_ms),
             "realtime_factor": (sim_time / self.wall_time) if self.wall_time > 0 else None,
             "late_ticks": self.late_ticks,
+            "solver_call_ms_median": med(self.timer.samples("solver")),
+            "floor_ms_median": floor,
+            "tick_floor_ratio": tick / floor if tick is not None and floor else None,
+            "tick_p99_floor_ratio": tick_p99 / floor if tick_p99 is not None and floor else None,
+            "stages_ms_median": self.timer.medians(),
         }
 
     def push_recovery(self, pushes: list[dict[str, Any]], threshold: float = 0.003) -> list[dict[str, Any]]:

@@ -32,6 +32,7 @@ import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
+from fsm_balance.control.timing import SOLVER_CALL
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
@@ -243,7 +244,8 @@ def solve_qp(qp: QPProblem, solver: str) -> Array:
         ub,
     )
     try:
-        solution = qpsolvers.solve_problem(problem, solver=_SOLVER_NAMES[solver], **_SOLVER_OPTIONS[solver])
+        with SOLVER_CALL:  # the raw solver call (the tick's floor, fsm_balance.control.timing)
+            solution = qpsolvers.solve_problem(problem, solver=_SOLVER_NAMES[solver], **_SOLVER_OPTIONS[solver])
     except Exception as exc:  # every solver error becomes a SolverError
         raise SolverError(f"{solver} failed: {type(exc).__name__}: {exc}") from None
     if not solution.found or solution.x is None or not np.all(np.isfinite(solution.x)):

@@ -44,6 +44,7 @@ import pinocchio as pin
 import placo
 from numpy.typing import NDArray
 
+from fsm_balance.control.timing import SOLVER_CALL
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.contacts import Contact
@@ -293,7 +294,8 @@ class PlacoBackend:
             self._update_task(task, self._tasks[task.name])
         for contact in contacts:
             self._update_contact(contact, self._contacts[contact.surface])
-        result = self.solver.solve(False)
+        with SOLVER_CALL:  # the raw solver call (the tick's floor, fsm_balance.control.timing)
+            result = self.solver.solve(False)
         if not result.success:
             raise SolverError("PlaCo's DynamicsSolver found no solution")
         qdd = np.array(result.qdd, dtype=float)

@@ -1,0 +1,125 @@
+"""Where a control tick spends its wall time: named stages from ``time.perf_counter`` marks.
+
+:class:`TickTimer` splits one tick into consecutive stages: :meth:`TickTimer.start` opens the
+tick, each :meth:`TickTimer.mark` closes the stage that ran since the previous mark, and
+:meth:`TickTimer.end` stores the tick's row. A stage that runs inside another one (the raw solver
+call inside the QP stage) is carved out of it with :meth:`TickTimer.carve`.
+
+The raw solver call is timed where it happens, inside the solver backends, by
+:data:`SOLVER_CALL`: a :class:`Stopwatch` the backends wrap around the daqp / PlaCo call and the
+controller reads and resets once per tick (:meth:`Stopwatch.lap`). It accumulates per thread, so
+a controller ticking in the panel's thread never reads the calls of another thread.
+
+The **floor** of a tick is what it cannot avoid: the raw solver call plus its physics steps;
+``tick / floor`` measures the Python around them (issue 10).
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from collections.abc import Callable
+from types import TracebackType
+
+import numpy as np
+
+STAGES: tuple[str, ...] = (
+    "observe",  # panel commands, scripted pushes, simulator observation, observer, both pinocchio updates
+    "fsm",  # the FSM and its states
+    "qp",  # QP build and result handling (the solver facade minus the raw call)
+    "solver",  # the raw daqp / PlaCo call
+    "command",  # integration and servo / torque command
+    "physics",  # the tick's MuJoCo steps
+    "metrics",  # health check and run metrics
+    "recorder",  # the log
+    "hooks",  # end-of-tick hooks (panel snapshot, ...)
+)
+FLOOR_STAGES: tuple[str, ...] = ("solver", "physics")
+
+
+class Stopwatch:
+    """Accumulates the wall time [s] spent inside ``with stopwatch:`` blocks, per thread."""
+
+    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+        self._clock = clock  # [s]
+        self._local = threading.local()
+
+    def __enter__(self) -> Stopwatch:
+        self._local.start = self._clock()
+        return self
+
+    def __exit__(self, exc_type: type[BaseException] | None, exc: BaseException | None, tb: TracebackType | None) -> None:
+        local = self._local
+        local.total = getattr(local, "total", 0.0) + (self._clock() - local.start)
+
+    def lap(self) -> float:
+        """[s] accumulated in this thread since the previous lap; resets it."""
+        local = self._local
+        total = getattr(local, "total", 0.0)
+        local.total = 0.0
+        return total
+
+
+SOLVER_CALL = Stopwatch()
+
+
+class TickTimer:
+    """Per-stage wall time [ms] of every tick (see the module docstring)."""
+
+    def __init__(self, stages: tuple[str, ...] = STAGES, clock: Callable[[], float] = time.perf_counter) -> None:
+        self.stages = stages
+        self._clock = clock  # [s]
+        self._index = {name: i for i, name in enumerate(stages)}
+        self._row = np.zeros(len(stages))  # [s] the open tick
+        self._rows: list[np.ndarray] = []  # [ms] one row per finished tick
+        self._t0 = 0.0
+        self._last = 0.0
+
+    def start(self) -> None:
+        """Open a tick: the first stage starts now."""
+        self._row[:] = 0.0
+        self._t0 = self._last = self._clock()
+
+    def mark(self, stage: str) -> None:
+        """Close ``stage``: it gets the time since the previous mark (or the start)."""
+        now = self._clock()
+        self._row[self._index[stage]] += now - self._last
+        self._last = now
+
+    def carve(self, outer: str, inner: str, seconds: float) -> None:
+        """Move ``seconds`` [s] measured inside ``outer`` to ``inner``."""
+        self._row[self._index[outer]] -= seconds
+        self._row[self._index[inner]] += seconds
+
+    def end(self) -> float:
+        """Close the tick (time since the last mark is not assigned); its total [ms]."""
+        total = (self._clock() - self._t0) * 1e3
+        self._rows.append(self._row * 1e3)
+        return total
+
+    def current(self, stage: str) -> float:
+        """[ms] of ``stage`` so far in the open tick."""
+        return float(self._row[self._index[stage]]) * 1e3
+
+    def __len__(self) -> int:
+        return len(self._rows)
+
+    def samples(self, stage: str) -> np.ndarray:
+        """[ms] of ``stage`` over every finished tick."""
+        if not self._rows:
+            return np.zeros(0)
+        return np.asarray(self._rows)[:, self._index[stage]]
+
+    def floor(self) -> np.ndarray:
+        """[ms] raw solver call + physics of every finished tick."""
+        if not self._rows:
+            return np.zeros(0)
+        rows = np.asarray(self._rows)
+        return rows[:, [self._index[s] for s in FLOOR_STAGES]].sum(axis=1)
+
+    def medians(self) -> dict[str, float | None]:
+        """[ms] median of every stage (None before the first tick)."""
+        if not self._rows:
+            return {name: None for name in self.stages}
+        med = np.median(np.asarray(self._rows), axis=0)
+        return {name: float(m) for name, m in zip(self.stages, med, strict=True)}
