@@ -19,6 +19,7 @@ Conventions (DESIGN.md):
 
 from __future__ import annotations
 
+import math
 import threading
 import time as _time
 from dataclasses import dataclass
@@ -31,6 +32,7 @@ from fsm_balance.config.strict import defaults
 from fsm_balance.errors import SimulationError, UnknownNameError
 from fsm_balance.robot.module import RobotModule
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
+from fsm_balance.sim.ft_sensors import SensorCompensation, Wrench, cross_rows
 from fsm_balance.sim.scene import build_scene, joint_angles, qpos_from_pinocchio
 
 _DIVERGENCE_WARNINGS = (
@@ -40,24 +42,6 @@ _DIVERGENCE_WARNINGS = (
 )
 CONTACT_FORCE_THRESHOLD = 1e-6  # [N] normal force above which a surface counts as touching
 REALTIME_MAX_LAG = 0.1  # [s] realtime mode: further behind wall-clock than this, stop catching up
-
-
-def _cross(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Row-wise cross product of (..., 3) arrays (np.cross costs ~30 us per call on small arrays)."""
-    a0, a1, a2 = a[..., 0], a[..., 1], a[..., 2]
-    b0, b1, b2 = b[..., 0], b[..., 1], b[..., 2]
-    return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
-
-
-class Wrench(NamedTuple):
-    """A wrench the environment exerts on the robot, in a surface frame, about its origin; unpacks as ``f, t``."""
-
-    force: np.ndarray  # (3,) [N]
-    torque: np.ndarray  # (3,) [N.m]
-
-    def vector(self) -> np.ndarray:
-        """(6,) ``[force, torque]``."""
-        return np.concatenate([self.force, self.torque])
 
 
 @dataclass(frozen=True)
@@ -174,7 +158,8 @@ class Simulator:
         self.pushes: list[PushRecord] = []
         self._lock = threading.Lock()
         self._torque_mode = self.config.control_mode == "torque"
-        self._prepare_force_sensors()
+        self._sensors = SensorCompensation(self.model, list(self.info.force_sensors.values()))
+        self._prepare_indices()
         self.reset(q0)
 
     # ------------------------------------------------------------------ state in
@@ -245,8 +230,7 @@ class Simulator:
         joints_v = self._joint_vector(v_ref, "v_ref") if v_ref is not None else np.zeros(len(lay.joint_names))
         if not (np.all(np.isfinite(joints_q)) and np.all(np.isfinite(joints_v))):
             raise SimulationError("set_joint_targets(): non-finite reference")
-        act = self.info.pin_actuator
-        self.data.ctrl[act] = self.info.kp[act] * joints_q + self.info.kv[act] * joints_v
+        self.data.ctrl[self.info.pin_actuator] = self._kp_joint * joints_q + self._kv_joint * joints_v
         self._stale = True  # actuator forces of the observation follow the new command
 
     def set_joint_torques(self, tau: np.ndarray) -> None:
@@ -317,20 +301,21 @@ class Simulator:
         m, d, info = self.model, self.data, self.info
         lay = info.layout
         a, av = info.free_qpos_adr, info.free_dof_adr
+        qpos, qvel = d.qpos, d.qvel
         R = self._root_rotation()
         q = np.zeros(lay.nq)
-        q[0:3] = d.qpos[a : a + 3]
-        w, x, y, z = d.qpos[a + 3 : a + 7]
-        q[3:7] = (x, y, z, w)
-        angles = d.qpos[info.pin_qpos_adr]
-        single = lay.nq_joint == 1
-        q[lay.idx_q[single]] = angles[single]
-        q[lay.idx_q[~single]] = np.cos(angles[~single])
-        q[lay.idx_q[~single] + 1] = np.sin(angles[~single])
+        q[0:3] = qpos[a : a + 3]
+        q[3:6] = qpos[a + 4 : a + 7]  # quaternion: MuJoCo wxyz -> pinocchio xyzw
+        q[6] = qpos[a + 3]
+        q[self._q_single] = qpos[self._qpos_single]
+        if self._q_cont.size:
+            angles = qpos[self._qpos_cont]
+            q[self._q_cont] = np.cos(angles)
+            q[self._q_cont + 1] = np.sin(angles)
         v = np.zeros(lay.nv)
-        v[0:3] = R.T @ d.qvel[av : av + 3]
-        v[3:6] = d.qvel[av + 3 : av + 6]
-        v[lay.idx_v] = d.qvel[info.pin_dof_adr]
+        v[0:3] = R.T @ qvel[av : av + 3]
+        v[3:6] = qvel[av + 3 : av + 6]
+        v[lay.idx_v] = qvel[info.pin_dof_adr]
         mujoco.mj_subtreeVel(m, d)
         root = info.root_body_id
         return SimState(
@@ -341,8 +326,8 @@ class Simulator:
             wrenches=self._sensor_wrenches(),
             base_position=q[0:3].copy(),
             base_rotation=R,
-            base_linear_velocity=d.qvel[av : av + 3].copy(),
-            base_angular_velocity=R @ d.qvel[av + 3 : av + 6],
+            base_linear_velocity=qvel[av : av + 3].copy(),
+            base_angular_velocity=R @ qvel[av + 3 : av + 6],
             imu=self._imu(),
             contact_flags=self.contact_flags(),
             com=d.subtree_com[root].copy(),
@@ -415,18 +400,17 @@ class Simulator:
         }
 
     def pad_states(self) -> dict[str, PadState]:
-        """Deflection and spring wrench of every pad."""
+        """Deflection and spring wrench of every pad (all pads in one pass)."""
         self._forward()
         d = self.data
-        out = {}
-        for name, pad in self.info.pads.items():
-            x, xd = d.qpos[pad.qpos_adr].copy(), d.qvel[pad.dof_adr].copy()
-            out[name] = PadState(
-                displacement=x[:3], rotation=x[3:], velocity=xd,
-                wrench=-(pad.stiffness * x + pad.damping * xd),
-                position=d.xpos[pad.body_id].copy(), rotation_matrix=d.xmat[pad.body_id].reshape(3, 3).copy(),
-            )
-        return out
+        x, xd = d.qpos[self._pad_qpos], d.qvel[self._pad_dof]
+        wrench = -(self._pad_stiffness * x + self._pad_damping * xd)
+        position, rotation = d.xpos[self._pad_body], d.xmat[self._pad_body].reshape(-1, 3, 3)
+        return {
+            name: PadState(displacement=x[i, :3], rotation=x[i, 3:], velocity=xd[i], wrench=wrench[i],
+                           position=position[i], rotation_matrix=rotation[i])
+            for i, name in enumerate(self._pad_names)
+        }
 
     def contact_flags(self) -> dict[str, bool]:
         """Robot surface -> some environment geom pushes on its collision box."""
@@ -454,7 +438,7 @@ class Simulator:
             f_world, t_world = frame.T @ f6[:3], frame.T @ f6[3:]
             sign = 1.0 if c.geom2 == geom else -1.0  # the force acts on geom2 along +normal
             f_tot += sign * f_world
-            t_tot += sign * (t_world + _cross(c.pos - o, f_world))
+            t_tot += sign * (t_world + cross_rows(c.pos - o, f_world))
         return Wrench(Rs.T @ f_tot, Rs.T @ t_tot)
 
     # ------------------------------------------------------------------ internals
@@ -513,7 +497,7 @@ class Simulator:
                 if p.point is not None:
                     R = d.xmat[p.body_id].reshape(3, 3)
                     arm = d.xpos[p.body_id] + R @ p.point - d.xipos[p.body_id]
-                    t = t + _cross(arm, f)
+                    t = t + cross_rows(arm, f)
                     horizon = 1  # the moment arm moves with the body: refresh every step
                 d.xfrc_applied[p.body_id, :3] += f
                 d.xfrc_applied[p.body_id, 3:] += t
@@ -533,17 +517,20 @@ class Simulator:
                 ))
 
     def _warning_counts(self) -> np.ndarray:
-        return np.array([self.data.warning[w].number for w in _DIVERGENCE_WARNINGS])
+        return self.data.warning.number[self._warning_ids]
 
     def _snapshot(self) -> _Snapshot:
-        d = self.data
-        return _Snapshot(d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.ctrl.copy(), d.qacc_warmstart.copy(), float(d.time), self._steps)
+        d, snap = self.data, self._snap
+        snap.qpos[:], snap.qvel[:], snap.act[:], snap.ctrl[:] = d.qpos, d.qvel, d.act, d.ctrl
+        snap.qacc_warmstart[:] = d.qacc_warmstart
+        snap.time, snap.steps = float(d.time), self._steps
+        return snap
 
     def _check_divergence(self, snap: _Snapshot) -> bool:
         d = self.data
         counts = self._warning_counts()
         new = counts > self._warnings
-        finite = bool(np.all(np.isfinite(d.qpos)) and np.all(np.isfinite(d.qvel)))
+        finite = bool(np.isfinite(d.qpos).all() and np.isfinite(d.qvel).all())
         if not new.any() and finite:
             return False
         what = ", ".join(w.name for w, n in zip(_DIVERGENCE_WARNINGS, new) if n) or "non-finite state"
@@ -568,80 +555,60 @@ class Simulator:
         fall = self.config.fall
         a = self.info.free_qpos_adr
         z = float(self.data.qpos[a + 2])
-        tilt = float(np.arccos(np.clip(self._root_rotation()[2, :] @ self._base_up0, -1.0, 1.0)))
         reason = None
         if fall.max_base_drop is not None and self._base_z0 - z > fall.max_base_drop:
             reason = f"base dropped {self._base_z0 - z:.3f} m (> {fall.max_base_drop} m)"
         elif fall.min_base_height is not None and z < fall.min_base_height:
             reason = f"base height {z:.3f} m < {fall.min_base_height} m"
-        elif fall.max_tilt is not None and tilt > fall.max_tilt:
-            reason = f"base tilted {tilt:.3f} rad (> {fall.max_tilt} rad)"
+        elif fall.max_tilt is not None:
+            tilt = math.acos(min(1.0, max(-1.0, float(self._root_rotation()[2, :] @ self._base_up0))))  # [rad]
+            if tilt > fall.max_tilt:
+                reason = f"base tilted {tilt:.3f} rad (> {fall.max_tilt} rad)"
         if reason is not None:
             self._fell = True
             self._status = f"fell at t = {self.data.time:.3f} s: {reason}"
 
     def _contact_normal_forces(self) -> dict[int, float]:
-        """Robot geom id -> summed normal force [N] from environment contacts."""
-        m, d = self.model, self.data
+        """Robot geom id -> summed normal force [N] from environment contacts (contact order)."""
+        d = self.data
         out: dict[int, float] = {}
-        f6 = np.zeros(6)
-        robot_geoms = set(self.info.surface_geoms.values())
-        for i in range(d.ncon):
-            c = d.contact[i]
-            g = c.geom1 if c.geom1 in robot_geoms else c.geom2 if c.geom2 in robot_geoms else -1
-            if g < 0:
-                continue
-            mujoco.mj_contactForce(m, d, i, f6)
+        if d.ncon == 0:
+            return out
+        geom = d.contact.geom  # (ncon, 2)
+        on_first = self._surface_geom[geom[:, 0]]
+        robot = np.where(on_first, geom[:, 0], np.where(self._surface_geom[geom[:, 1]], geom[:, 1], -1))
+        f6 = self._contact_force
+        for i in np.flatnonzero(robot >= 0):
+            mujoco.mj_contactForce(self.model, d, int(i), f6)
+            g = int(robot[i])
             out[g] = out.get(g, 0.0) + float(f6[0])
         return out
 
-    def _prepare_force_sensors(self) -> None:
-        """Index arrays so all F/T sensors are compensated in one vectorised pass."""
-        fss = list(self.info.force_sensors.values())
-        self._ft_surfaces = [fs.surface for fs in fss]
-        self._ft_sites = np.array([fs.site_id for fs in fss], int)
-        self._ft_force = np.array([np.arange(fs.force_adr, fs.force_adr + 3) for fs in fss], int).reshape(-1, 3)
-        self._ft_torque = np.array([np.arange(fs.torque_adr, fs.torque_adr + 3) for fs in fss], int).reshape(-1, 3)
-        self._ft_bodies = np.concatenate([fs.subtree for fs in fss]) if fss else np.zeros(0, int)
-        self._ft_group = np.concatenate([np.full(len(fs.subtree), i) for i, fs in enumerate(fss)]) if fss else np.zeros(0, int)
-        self._ft_sum = (self._ft_group[None, :] == np.arange(len(fss))[:, None]).astype(float)
-        self._ft_mass = self.model.body_mass[self._ft_bodies]
-        self._ft_inertia = self.model.body_inertia[self._ft_bodies]
-        self._ft_root = self.model.body_rootid[self._ft_bodies]
+    def _prepare_indices(self) -> None:
+        """Index arrays and buffers the per-tick reads and writes reuse (no allocation in the loop)."""
+        info, lay = self.info, self.info.layout
+        single = lay.nq_joint == 1
+        self._q_single, self._qpos_single = lay.idx_q[single], info.pin_qpos_adr[single]
+        self._q_cont, self._qpos_cont = lay.idx_q[~single], info.pin_qpos_adr[~single]
+        self._kp_joint, self._kv_joint = info.kp[info.pin_actuator], info.kv[info.pin_actuator]
+        pads = list(info.pads.values())
+        self._pad_names = list(info.pads)
+        self._pad_qpos = np.array([p.qpos_adr for p in pads], int).reshape(-1, 6)
+        self._pad_dof = np.array([p.dof_adr for p in pads], int).reshape(-1, 6)
+        self._pad_stiffness = np.array([p.stiffness for p in pads], float).reshape(-1, 6)
+        self._pad_damping = np.array([p.damping for p in pads], float).reshape(-1, 6)
+        self._pad_body = np.array([p.body_id for p in pads], int)
+        self._surface_geom = np.zeros(self.model.ngeom, bool)  # geom id -> is a robot surface's box
+        self._surface_geom[list(info.surface_geoms.values())] = True
+        self._warning_ids = np.array([int(w) for w in _DIVERGENCE_WARNINGS], int)
+        self._contact_force = np.zeros(6)
+        d = self.data
+        self._snap = _Snapshot(d.qpos.copy(), d.qvel.copy(), d.act.copy(), d.ctrl.copy(), d.qacc_warmstart.copy(), 0.0, 0)
 
     def _sensor_wrenches(self) -> dict[str, Wrench]:
-        """Env-on-robot wrench at each sensor's surface: F/T reading minus the sensor subtree's own dynamics.
-
-        Newton–Euler on the bodies below the sensor: the environment's wrench is the subtree's
-        rate of momentum (gravity included: MuJoCo's ``cacc`` carries the -g offset) minus the
-        parent's wrench (the sensor reading) minus any applied ``xfrc_applied``.
-        """
-        if not self._ft_surfaces:
-            return {}
-        d = self.data
-        o = d.site_xpos[self._ft_sites]
-        Rs = d.site_xmat[self._ft_sites].reshape(-1, 3, 3)
-        # MuJoCo force/torque sensors read the parent's wrench on the sensor body, site frame, about the site
-        f_parent = np.einsum("sij,sj->si", Rs, d.sensordata[self._ft_force])
-        t_parent = np.einsum("sij,sj->si", Rs, d.sensordata[self._ft_torque])
-        b = self._ft_bodies
-        x = d.xipos[b]  # body CoMs
-        w, vlin = d.cvel[b, :3], d.cvel[b, 3:]  # spatial velocity at the tree's c-frame point
-        alpha, alin = d.cacc[b, :3], d.cacc[b, 3:]
-        r = x - d.subtree_com[self._ft_root]
-        v_com = vlin + _cross(w, r)
-        a_com = alin + _cross(alpha, r) + _cross(w, v_com)  # classical CoM acceleration minus g
-        Rb = d.ximat[b].reshape(-1, 3, 3)
-        w_b = np.einsum("kji,kj->ki", Rb, w)
-        Iw = np.einsum("kij,kj->ki", Rb, self._ft_inertia * w_b)
-        Ia = np.einsum("kij,kj->ki", Rb, self._ft_inertia * np.einsum("kji,kj->ki", Rb, alpha))
-        F = self._ft_mass[:, None] * a_com - d.xfrc_applied[b, :3]
-        T = _cross(x - o[self._ft_group], F) + Ia + _cross(w, Iw) - d.xfrc_applied[b, 3:]
-        f_env = self._ft_sum @ F - f_parent
-        t_env = self._ft_sum @ T - t_parent
-        f_loc = np.einsum("sji,sj->si", Rs, f_env)
-        t_loc = np.einsum("sji,sj->si", Rs, t_env)
-        return {s: Wrench(f_loc[i], t_loc[i]) for i, s in enumerate(self._ft_surfaces)}
+        """Env-on-robot wrench at each sensor's surface: F/T reading minus the sensor subtree's own
+        dynamics (Newton–Euler, fsm_balance.sim.ft_sensors), every sensor in one pass."""
+        return self._sensors.wrenches(self.data)
 
     def _imu(self) -> ImuReading | None:
         imu = self.info.imu
