@@ -10,8 +10,9 @@ joints]`` with the base twist in the base (LOCAL) frame. Frame jacobians are LOC
 
 ``update(q, v)`` runs forward kinematics (with ``v`` and a zero acceleration, which makes
 pinocchio's accelerations the bias terms), the joint jacobians, the frame placements and the CoM
-quantities; frame jacobians, the mass matrix, the nonlinear effects and the Coriolis matrix are
-computed on first request and cached until the next ``update``.
+quantities in one pass (a single ``computeJointJacobians`` that every frame jacobian is read
+from); frame poses, velocities, jacobians and J̇ v, the mass matrix, the nonlinear effects and the
+Coriolis matrix are computed on first request and cached until the next ``update``.
 """
 
 from __future__ import annotations
@@ -124,6 +125,8 @@ class RobotModel:
         pin.updateFramePlacements(model, data)
         pin.centerOfMass(model, data, pin.KinematicLevel.ACCELERATION, False)
         self._com_jacobian = pin.jacobianCenterOfMass(model, data, False).copy()
+        self._poses: dict[int, tuple[Array, Array]] = {}
+        self._velocities: dict[int, tuple[Array, Array]] = {}
         self._jacobians: dict[int, Array] = {}
         self._jdot_v: dict[int, Array] = {}
         self._mass_matrix: Array | None = None
@@ -133,14 +136,22 @@ class RobotModel:
 
     # ---- frames --------------------------------------------------------------------------
     def frame_pose(self, name: str) -> tuple[Array, Array]:
-        """(R world <- frame, p [m] in world)."""
-        oMf = self.data.oMf[self.frame_id(name)]
-        return oMf.rotation.copy(), oMf.translation.copy()
+        """(R world <- frame, p [m] in world); read from pinocchio once per tick, copies returned."""
+        fid = self.frame_id(name)
+        pose = self._poses.get(fid)
+        if pose is None:
+            oMf = self.data.oMf[fid]
+            pose = self._poses[fid] = (oMf.rotation.copy(), oMf.translation.copy())
+        return pose[0].copy(), pose[1].copy()
 
     def frame_velocity(self, name: str) -> tuple[Array, Array]:
-        """(linear velocity of the frame origin [m/s], angular velocity [rad/s]), world axes."""
-        vel = pin.getFrameVelocity(self.model, self.data, self.frame_id(name), pin.LOCAL_WORLD_ALIGNED)
-        return vel.linear.copy(), vel.angular.copy()
+        """(linear velocity of the frame origin [m/s], angular velocity [rad/s]), world axes (once per tick)."""
+        fid = self.frame_id(name)
+        vel = self._velocities.get(fid)
+        if vel is None:
+            motion = pin.getFrameVelocity(self.model, self.data, fid, pin.LOCAL_WORLD_ALIGNED)
+            vel = self._velocities[fid] = (motion.linear.copy(), motion.angular.copy())
+        return vel[0].copy(), vel[1].copy()
 
     def frame_jacobian(self, name: str) -> Array:
         """(6, nv) LOCAL_WORLD_ALIGNED jacobian, linear rows first (cached per tick; do not modify)."""
