@@ -569,18 +569,17 @@ class Simulator:
             self._status = f"fell at t = {self.data.time:.3f} s: {reason}"
 
     def _contact_normal_forces(self) -> dict[int, float]:
-        """Robot geom id -> summed normal force [N] from environment contacts (contact order)."""
-        d = self.data
+        """Robot geom id -> summed normal force [N] from environment contacts."""
+        m, d = self.model, self.data
         out: dict[int, float] = {}
-        if d.ncon == 0:
-            return out
-        geom = d.contact.geom  # (ncon, 2)
-        on_first = self._surface_geom[geom[:, 0]]
-        robot = np.where(on_first, geom[:, 0], np.where(self._surface_geom[geom[:, 1]], geom[:, 1], -1))
         f6 = self._contact_force
-        for i in np.flatnonzero(robot >= 0):
-            mujoco.mj_contactForce(self.model, d, int(i), f6)
-            g = int(robot[i])
+        robot_geoms = self._surface_geom_ids
+        for i in range(d.ncon):
+            c = d.contact[i]
+            g = c.geom1 if c.geom1 in robot_geoms else c.geom2 if c.geom2 in robot_geoms else -1
+            if g < 0:
+                continue
+            mujoco.mj_contactForce(m, d, i, f6)
             out[g] = out.get(g, 0.0) + float(f6[0])
         return out
 
@@ -598,8 +597,7 @@ class Simulator:
         self._pad_stiffness = np.array([p.stiffness for p in pads], float).reshape(-1, 6)
         self._pad_damping = np.array([p.damping for p in pads], float).reshape(-1, 6)
         self._pad_body = np.array([p.body_id for p in pads], int)
-        self._surface_geom = np.zeros(self.model.ngeom, bool)  # geom id -> is a robot surface's box
-        self._surface_geom[list(info.surface_geoms.values())] = True
+        self._surface_geom_ids = frozenset(info.surface_geoms.values())
         self._warning_ids = np.array([int(w) for w in _DIVERGENCE_WARNINGS], int)
         self._contact_force = np.zeros(6)
         d = self.data
