@@ -6,8 +6,12 @@ solver call (daqp through qpsolvers, or PlaCo's ``solve``) plus its MuJoCo steps
 above it is the Python around them. Variants: both backends × both control modes × without and
 with the log.
 
+With ``--clock cpu`` the stages, the tick and the floor count the ticking thread's CPU time
+(``time.thread_time``): on a shared machine the wall clock adds other processes' time to random
+stages. The realtime factor stays a wall-clock figure.
+
 Run:
-    python benchmarks/bench_tick.py configs/compliant_standing.yaml --duration 10
+    python benchmarks/bench_tick.py configs/compliant_standing.yaml --duration 10 --clock cpu
     python benchmarks/bench_tick.py configs/hand_on_table.yaml --backend native --mode position --log off --json
 """
 
@@ -20,11 +24,12 @@ import itertools
 import json
 import sys
 import tempfile
+import time
 from pathlib import Path
 from typing import Any
 
 from fsm_balance.control.runner import RunOptions, run_scenario
-from fsm_balance.control.timing import STAGES
+from fsm_balance.control.timing import STAGES, use_clock
 from fsm_balance.errors import FsmBalanceError
 
 BACKENDS = ("native", "placo")
@@ -87,8 +92,12 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--mode", choices=MODES, action="append", help="default: both")
     ap.add_argument("--log", choices=LOGS, action="append", help="default: off and on")
     ap.add_argument("--set", dest="overrides", action="append", default=[], metavar="KEY=VALUE")
+    ap.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                    help="stage clock: wall (perf_counter) or cpu (the ticking thread's CPU time; for a shared machine)")
     ap.add_argument("--json", action="store_true", help="print the rows as JSON")
     args = ap.parse_args(argv)
+    if args.clock == "cpu":
+        use_clock(time.thread_time)
     rows = []
     with tempfile.TemporaryDirectory(prefix="bench_tick-") as tmp:
         for backend, mode, log in itertools.product(args.backend or BACKENDS, args.mode or MODES, args.log or LOGS):
@@ -96,7 +105,7 @@ def main(argv: list[str] | None = None) -> int:
             if not args.json:
                 print(f"done: {backend} {mode} log {log}", file=sys.stderr, flush=True)
     if args.json:
-        print(json.dumps({"config": str(args.config), "duration": args.duration, "rows": rows}, indent=2))
+        print(json.dumps({"config": str(args.config), "duration": args.duration, "clock": args.clock, "rows": rows}, indent=2))
     else:
         print_table(rows)
     return 0

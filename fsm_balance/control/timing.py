@@ -12,6 +12,10 @@ a controller ticking in the panel's thread never reads the calls of another thre
 
 The **floor** of a tick is what it cannot avoid: the raw solver call plus its physics steps;
 ``tick / floor`` measures the Python around them (issue 10).
+
+Both read the wall clock (``time.perf_counter``) unless :func:`use_clock` says otherwise: on a
+shared machine, ``use_clock(time.thread_time)`` makes a benchmark count only the CPU time of the
+ticking thread, so preemption by other processes does not land in random stages.
 """
 
 from __future__ import annotations
@@ -36,11 +40,23 @@ STAGES: tuple[str, ...] = (
 )
 FLOOR_STAGES: tuple[str, ...] = ("solver", "physics")
 
+_clock: Callable[[], float] = time.perf_counter  # [s] the default clock of timers and stopwatches
+
+
+def use_clock(clock: Callable[[], float]) -> None:
+    """Make ``clock`` [s] the clock of every timer and stopwatch built without one (SOLVER_CALL included)."""
+    global _clock
+    _clock = clock
+
+
+def _default_clock() -> float:
+    return _clock()
+
 
 class Stopwatch:
     """Accumulates the wall time [s] spent inside ``with stopwatch:`` blocks, per thread."""
 
-    def __init__(self, clock: Callable[[], float] = time.perf_counter) -> None:
+    def __init__(self, clock: Callable[[], float] = _default_clock) -> None:
         self._clock = clock  # [s]
         self._local = threading.local()
 
@@ -66,7 +82,7 @@ SOLVER_CALL = Stopwatch()
 class TickTimer:
     """Per-stage wall time [ms] of every tick (see the module docstring)."""
 
-    def __init__(self, stages: tuple[str, ...] = STAGES, clock: Callable[[], float] = time.perf_counter) -> None:
+    def __init__(self, stages: tuple[str, ...] = STAGES, clock: Callable[[], float] = _default_clock) -> None:
         self.stages = stages
         self._clock = clock  # [s]
         self._index = {name: i for i, name in enumerate(stages)}

@@ -3,10 +3,12 @@
 from __future__ import annotations
 
 import threading
+import time
 
 import numpy as np
 import pytest
 
+from fsm_balance.control import timing
 from fsm_balance.control.timing import Stopwatch, TickTimer
 
 
@@ -94,3 +96,18 @@ def test_unknown_stage_raises() -> None:
     with pytest.raises(KeyError):
         timer.mark("b")
     assert len(timer) == 0
+
+
+def test_use_clock_sets_the_default_clock_of_timers_and_stopwatches(clock: FakeClock) -> None:
+    timing.use_clock(clock)
+    try:
+        timer, watch = TickTimer(("a",)), Stopwatch()
+        clock.instants = [0.0, 0.002, 0.002, 0.5, 0.75]
+        timer.start()
+        timer.mark("a")
+        assert timer.end() == pytest.approx(2.0)
+        with watch:
+            pass
+        assert watch.lap() == pytest.approx(0.25)
+    finally:
+        timing.use_clock(time.perf_counter)
