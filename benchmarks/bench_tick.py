@@ -2,8 +2,8 @@
 
 Each variant is one headless ``fsm-balance run`` of the scenario (the same loop and summary,
 in-process); the figures come from that run's summary ``timing``. The floor of a tick is the raw
-solver call (daqp through qpsolvers, or PlaCo's ``solve``) plus its MuJoCo steps; everything
-above it is the Python around them. Variants: both backends × both control modes × without and
+solver call (daqp through qpsolvers, or PlaCo's ``solve``) plus its raw ``mj_step`` calls;
+everything above it is the Python around them. Variants: both backends × both control modes × without and
 with the log.
 
 With ``--clock cpu`` the stages, the tick and the floor count the ticking thread's CPU time

@@ -26,7 +26,7 @@ from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
 from fsm_balance.control.metrics import Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
-from fsm_balance.control.timing import SOLVER_CALL
+from fsm_balance.control.timing import PHYSICS_CALL, SOLVER_CALL
 from fsm_balance.errors import UnknownNameError
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.host import FsmHost
@@ -189,9 +189,11 @@ class Controller(FsmHost):
         timer.carve("qp", "solver", SOLVER_CALL.lap())
         self._command(result)
         timer.mark("command")
+        PHYSICS_CALL.lap()
         self.sim.step(self.substeps)
-        timer.mark("physics")
-        self.metrics.sim_ms.append(timer.current("physics"))
+        timer.mark("step")
+        timer.carve("step", "physics", PHYSICS_CALL.lap())
+        self.metrics.sim_ms.append(timer.current("step") + timer.current("physics"))
         self.time += self.dt
         self.ticks += 1
         if self.executor.complete and self.fsm_done_time == float("inf"):

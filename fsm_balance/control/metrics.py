@@ -117,8 +117,8 @@ class Metrics:
         return {"cop_x": float(cop[0]), "cop_y": float(cop[1]), "cop_margin": margin, "friction_ratio": ratio, "normal_force": float(force[2])}
 
     def timing(self, sim_time: float) -> dict[str, Any]:
-        """Wall-time figures of the run [ms]; the floor is the raw solver call plus the physics
-        steps of a tick (fsm_balance.control.timing), the ratios are tick / floor medians."""
+        """Wall-time figures of the run [ms]; the floor is the raw solver call plus the raw
+        ``mj_step`` calls of a tick (fsm_balance.control.timing), the ratios are tick / floor medians."""
 
         def med(v: list[float] | np.ndarray) -> float | None:
             return float(np.median(v)) if len(v) else None

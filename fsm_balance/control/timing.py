@@ -5,12 +5,13 @@ tick, each :meth:`TickTimer.mark` closes the stage that ran since the previous m
 :meth:`TickTimer.end` stores the tick's row. A stage that runs inside another one (the raw solver
 call inside the QP stage) is carved out of it with :meth:`TickTimer.carve`.
 
-The raw solver call is timed where it happens, inside the solver backends, by
-:data:`SOLVER_CALL`: a :class:`Stopwatch` the backends wrap around the daqp / PlaCo call and the
-controller reads and resets once per tick (:meth:`Stopwatch.lap`). It accumulates per thread, so
-a controller ticking in the panel's thread never reads the calls of another thread.
+The raw calls are timed where they happen: :data:`SOLVER_CALL` around the daqp / PlaCo call in
+the solver backends, :data:`PHYSICS_CALL` around ``mj_step`` in the simulator. Both are
+:class:`Stopwatch` es the controller reads and resets once per tick (:meth:`Stopwatch.lap`); they
+accumulate per thread, so a controller ticking in the panel's thread never reads the calls of
+another thread.
 
-The **floor** of a tick is what it cannot avoid: the raw solver call plus its physics steps;
+The **floor** of a tick is what it cannot avoid: the raw solver call plus its ``mj_step`` calls;
 ``tick / floor`` measures the Python around them (issue 10).
 
 Both read the wall clock (``time.perf_counter``) unless :func:`use_clock` says otherwise: on a
@@ -33,7 +34,8 @@ STAGES: tuple[str, ...] = (
     "qp",  # QP build and result handling (the solver facade minus the raw call)
     "solver",  # the raw daqp / PlaCo call
     "command",  # integration and servo / torque command
-    "physics",  # the tick's MuJoCo steps
+    "step",  # the simulator's Python around the physics (perturbations, divergence and fall checks)
+    "physics",  # the raw mj_step calls
     "metrics",  # health check and run metrics
     "recorder",  # the log
     "hooks",  # end-of-tick hooks (panel snapshot, ...)
@@ -77,6 +79,7 @@ class Stopwatch:
 
 
 SOLVER_CALL = Stopwatch()
+PHYSICS_CALL = Stopwatch()
 
 
 class TickTimer:

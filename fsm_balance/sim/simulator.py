@@ -29,6 +29,7 @@ import mujoco
 import numpy as np
 
 from fsm_balance.config.strict import defaults
+from fsm_balance.control.timing import PHYSICS_CALL
 from fsm_balance.errors import SimulationError, UnknownNameError
 from fsm_balance.robot.module import RobotModule
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
@@ -278,7 +279,8 @@ class Simulator:
         while remaining > 0:
             with self._lock:
                 k = self._apply_perturbations(remaining)
-            mujoco.mj_step(self.model, self.data, nstep=k)
+            with PHYSICS_CALL:  # the raw physics (the tick's floor, fsm_balance.control.timing)
+                mujoco.mj_step(self.model, self.data, nstep=k)
             self._steps += k
             remaining -= k
             with self._lock:
