@@ -15,7 +15,6 @@ from __future__ import annotations
 import dataclasses
 import logging
 import queue
-import time as _time
 import typing
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -33,6 +32,7 @@ from fsm_balance.control.observer import GroundTruthObserver, Observation, Obser
 from fsm_balance.control.summary import push_json
 from fsm_balance.errors import ConfigError, UnknownNameError
 from fsm_balance.mechanics import GRAVITY_ACCELERATION
+from fsm_balance.timing import PHYSICS_CALL, SOLVER_CALL
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.host import FsmHost
 from fsm_balance.fsm.state import ContactSpec
@@ -197,7 +197,8 @@ class Controller(FsmHost):
 
     # -- the tick -------------------------------------------------------------------------
     def tick(self) -> None:
-        t0 = _time.perf_counter()
+        timer = self.metrics.timer
+        timer.start()
         t_obs = self.time  # [s] the observation's time: metrics and logs are stamped with it
         self._drain()
         self._scripted_pushes()
@@ -206,7 +207,10 @@ class Controller(FsmHost):
         if self.control_mode == "torque":
             self.q, self.v = self.observation.q.copy(), self.observation.v.copy()
         self.robot.update(self.q, self.v)
+        timer.mark("observe")
         self.executor.run(self, keep_state=True)
+        timer.mark("fsm")
+        SOLVER_CALL.lap()  # only this tick's solver calls count
         result = self.solver.solve()
         if result.success:
             self.qdd = result.qdd
@@ -215,21 +219,29 @@ class Controller(FsmHost):
         else:
             self.qp_failures += 1
         self.metrics.qp_ms.append(result.solve_time * 1e3)
+        timer.mark("qp")
+        timer.carve("qp", "solver", SOLVER_CALL.lap())
         self._command(result)
-        t1 = _time.perf_counter()
+        timer.mark("command")
+        PHYSICS_CALL.lap()
         self.sim.step(self.substeps)
-        self.metrics.sim_ms.append((_time.perf_counter() - t1) * 1e3)
+        timer.mark("step")
+        timer.carve("step", "physics", PHYSICS_CALL.lap())
+        self.metrics.sim_ms.append(timer.current("step") + timer.current("physics"))
         self.time += self.dt
         self.ticks += 1
         if self.executor.complete and self.fsm_done_time == float("inf"):
             self.fsm_done_time = self.time
         self._check_sim()
         self._record_metrics(t_obs)
+        timer.mark("metrics")
         if self.recorder is not None:
             self.recorder.record(self)
+        timer.mark("recorder")
         for hook in self.tick_hooks:
             hook(self)
-        self.metrics.tick_ms.append((_time.perf_counter() - t0) * 1e3)
+        timer.mark("hooks")
+        self.metrics.tick_ms.append(timer.end())
 
     def _command(self, result: Any) -> None:
         if self.control_mode == "position":

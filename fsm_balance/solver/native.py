@@ -26,6 +26,7 @@ import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
 
+from fsm_balance.timing import SOLVER_CALL
 from fsm_balance.errors import SolverError
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.config import QP_SOLVERS, ControlMode, SolverConfig
@@ -193,7 +194,8 @@ def solve_qp(qp: QPProblem, solver: str) -> Array:
         ub,
     )
     try:
-        solution = qpsolvers.solve_problem(problem, solver=solver, **_SOLVER_OPTIONS[solver])
+        with SOLVER_CALL:  # the raw solver call (the tick's floor, fsm_balance.timing)
+            solution = qpsolvers.solve_problem(problem, solver=solver, **_SOLVER_OPTIONS[solver])
     except Exception as exc:  # every solver error becomes a SolverError
         raise SolverError(f"{solver} failed: {type(exc).__name__}: {exc}") from None
     if not solution.found or solution.x is None or not np.all(np.isfinite(solution.x)):
