@@ -9,6 +9,9 @@ resolves, so the three never disagree.
 An optional ``robot.py`` beside the YAML may define hooks:
 - ``urdf_text(module: RobotModule) -> str``: produce the URDF (e.g. rewrite ``package://``);
 - ``half_sitting(module: RobotModule) -> dict[str, float]``: e.g. read it from an SRDF.
+
+An ``example_robot_data:`` section (URDF, SRDF and stance by their paths in that package) makes
+:mod:`fsm_balance.robot.example_robot_data` provide the hooks a ``robot.py`` does not define.
 """
 
 from __future__ import annotations
@@ -29,6 +32,8 @@ import numpy as np
 from fsm_balance.config.strict import NameContext, Vec3, build, check, non_negative, positive
 from fsm_balance.config.yaml_io import load_yaml
 from fsm_balance.errors import Mark, RobotModuleError, UnknownNameError
+from fsm_balance.robot import example_robot_data
+from fsm_balance.robot.example_robot_data import ExampleRobotDataConfig
 
 
 @dataclass(frozen=True)
@@ -106,8 +111,9 @@ class RobotModuleConfig:
     """The schema of ``robot.yaml``."""
 
     name: str
-    urdf: PathSource
     surfaces: dict[str, SurfaceConfig]
+    urdf: PathSource | None = None
+    example_robot_data: ExampleRobotDataConfig | None = None  # the URDF (+ SRDF stance) from that package
     half_sitting: dict[str, float] = field(default_factory=dict)  # [rad]
     package_dirs: dict[str, PathSource] = field(default_factory=dict)
     locked_joints: list[str] = field(default_factory=list)
@@ -119,6 +125,11 @@ class RobotModuleConfig:
     servo: ServoConfig = field(default_factory=ServoConfig)
     joint_limits: dict[str, JointLimitConfig] = field(default_factory=dict)
     srdf: PathSource | None = None
+
+    def __check__(self) -> list[tuple[str, str]]:
+        if (self.urdf is None) == (self.example_robot_data is None):
+            return [("urdf", "give exactly one of 'urdf' or 'example_robot_data'")]
+        return []
 
 
 @dataclass(frozen=True)
@@ -178,6 +189,8 @@ class RobotModule:
 
     @cached_property
     def urdf_path(self) -> Path:
+        if self.config.urdf is None:
+            return example_robot_data.share_dir(self) / self.config.example_robot_data.urdf  # type: ignore[union-attr]
         return self.config.urdf.resolve(self.directory)
 
     @cached_property
@@ -185,6 +198,8 @@ class RobotModule:
         """The full URDF, ``package://`` URIs rewritten to absolute paths."""
         if self.hooks is not None and hasattr(self.hooks, "urdf_text"):
             text = self.hooks.urdf_text(self)
+        elif self.config.example_robot_data is not None:
+            text = example_robot_data.urdf_text(self)
         else:
             try:
                 text = self.urdf_path.read_text()
@@ -259,6 +274,8 @@ class RobotModule:
         stance = dict(self.config.half_sitting)
         if self.hooks is not None and hasattr(self.hooks, "half_sitting"):
             stance = {**self.hooks.half_sitting(self), **stance}
+        elif self.config.example_robot_data is not None:
+            stance = {**example_robot_data.half_sitting(self), **stance}
         return {j: float(stance.get(j, 0.0)) for j in self.actuated_joints}
 
     @cached_property

@@ -1,16 +1,18 @@
 # PAL Talos from the `example-robot-data` wheel (pip install 'fsm-balance[talos]'), 90.27 kg.
-# robot.py locates the data (a cmeel share folder, no Python module), reads talos_reduced.urdf
-# and the half-sitting stance of talos.srdf. talos_reduced has 32 movable joints (legs, torso,
-# head, 7-dof arms, one gripper joint per hand) with the finger joints already fixed; the
-# full_v2 variant adds 12 mimic finger joints the QP does not need.
+# fsm_balance/robot/example_robot_data.py locates the data (a cmeel share folder, no Python
+# module), reads talos_reduced.urdf and the half-sitting stance of talos.srdf. talos_reduced has
+# 32 movable joints (legs, torso, head, 7-dof arms, one gripper joint per hand) with the finger
+# joints already fixed; the full_v2 variant adds 12 mimic finger joints the QP does not need.
 name: talos
-urdf:
-  path: talos_reduced.urdf   # informational: robot.py's urdf_text hook reads it from example-robot-data
+example_robot_data:   # paths in share/example-robot-data
+  urdf: robots/talos_data/robots/talos_reduced.urdf
+  srdf: robots/talos_data/srdf/talos.srdf
+  stance: half_sitting   # SRDF group_state
 
 # The two gripper actuators: position-servoed in MuJoCo, fixed in the QP model (30 QP joints).
 locked_joints: [gripper_left_joint, gripper_right_joint]
 
-# half_sitting: from talos.srdf (robot.py); the soles are levelled at start (the SRDF's ankle
+# half_sitting: from talos.srdf; the soles are levelled at start (the SRDF's ankle
 # rolls of -1.7 mrad leave them tilted).
 level_soles: [LeftFoot, RightFoot]
 

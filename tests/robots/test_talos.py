@@ -3,35 +3,28 @@
 from __future__ import annotations
 
 import importlib.metadata
-import importlib.util
 import json
 import re
 import subprocess
 import sys
 from pathlib import Path
-from types import ModuleType
 
 import numpy as np
 import pytest
 
 from fsm_balance.errors import RobotModuleError
-from fsm_balance.robot.module import RobotModule, builtin_robots_dir, load_robot_module
+from fsm_balance.robot import example_robot_data
+from fsm_balance.robot.module import RobotModule, load_robot_module
 
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _hooks() -> ModuleType:
-    """robots/talos/robot.py imported on its own (not the instance load_robot_module registers)."""
-    spec = importlib.util.spec_from_file_location("talos_hooks_under_test", builtin_robots_dir() / "talos" / "robot.py")
-    assert spec is not None and spec.loader is not None
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+TALOS_FILES = ("robots/talos_data/robots/talos_reduced.urdf", "robots/talos_data/srdf/talos.srdf")
 
 
 def _talos_data() -> Path | None:
     try:
-        return _hooks().share_dir()
+        return example_robot_data.find_share_dir(TALOS_FILES, "talos")
     except RobotModuleError:
         return None
 
@@ -68,10 +61,9 @@ def test_missing_data_names_the_extra(monkeypatch: pytest.MonkeyPatch, tmp_path:
     monkeypatch.setattr(importlib.metadata, "distribution", not_installed)
     monkeypatch.setattr(sys, "path", [str(tmp_path)])
     monkeypatch.setattr(sys, "prefix", str(tmp_path))
-    hooks = _hooks()
-    monkeypatch.setattr(hooks, "_candidates", lambda: [tmp_path / "share" / "example-robot-data"])
+    monkeypatch.setattr(example_robot_data, "candidates", lambda: [tmp_path / "share" / "example-robot-data"])
     with pytest.raises(RobotModuleError, match=re.escape("pip install 'fsm-balance[talos]'")):
-        hooks.share_dir()
+        example_robot_data.find_share_dir(TALOS_FILES, "talos")
     if not Path("/opt/openrobots/share/example-robot-data").is_dir():
         with pytest.raises(RobotModuleError, match=re.escape("pip install 'fsm-balance[talos]'")):
             load_robot_module("talos")
