@@ -140,3 +140,28 @@ robots:
       Reach:
         tasks:
           hand: {offset_rotation: [0.0, 0.0, -0.5]}
+  g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
+    environment:
+      objects:                  # top 0.78 m: palm at (0.22, -0.22) with the fingers forward, every arm
+        Table: {size: [0.16, 0.24, 0.78], position: [0.22, -0.22, 0.39]}   # joint >= 24 % of its range from its limits
+    perturbations:
+      - {at: 17.0, body: torso_link, force: [-50.0, 0.0, 0.0], duration: 0.1}
+    states:
+      Shift:
+        tasks:
+          com: {move_com: [0.03, 0.0, 0.0]}   # [m] the soles are 0.206 m long (JVRC-1: 0.252)
+          torso: {body: torso_link}
+          pelvis: {body: pelvis}
+      Hold:
+        tasks:
+          com: {move_com: [0.03, 0.0, 0.0]}
+          torso: {body: torso_link}
+          pelvis: {body: pelvis}
+      Lift:
+        tasks:
+          hand: {position: [0.10, -0.24, 0.88]}
+      Reach:
+        tasks:
+          hand: {offset_rotation: [0.0, 0.0, 0.0]}
+      Approach:
+        force: 65.0             # [N] 120 N x the mass ratio 34.4 / 62.4
