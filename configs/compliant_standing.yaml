@@ -94,3 +94,13 @@ robots:
         # never stays under 0.01 m/s for 0.5 s. The default capture then waits for the 5 s timeout,
         # after the first push. Capture at once instead.
         reference: {settle_time: 0.0}
+  g1:                             # fsm-balance run configs/compliant_standing.yaml --set robot=g1
+    # Unitree G1 (34.4 kg, CoM 0.67 m up, soles 0.206 x 0.074, servos kp 2000) on the same pads, with
+    # the JVRC-1 tuning above. Single 0.1 s pushes at torso_link (t = 3 s, bisected to +-5 N) that
+    # HalfSitting alone survives: +x 104, -x 104, +y 147 N (falls at 112 / 112 / 156). The
+    # controller survives +x 104, -x 104, +y 169 N (falls at 110 / 110 / 176): in x both hold to
+    # the same push, the controller with a smaller peak (72 against 90 mm at +x 104 N).
+    perturbations:
+      - {at: 3.0, body: torso_link, force: [100.0, 0.0, 0.0], duration: 0.1}
+      - {at: 6.0, body: torso_link, force: [-100.0, 0.0, 0.0], duration: 0.1}
+      - {at: 9.0, body: torso_link, force: [0.0, 160.0, 0.0], duration: 0.1}

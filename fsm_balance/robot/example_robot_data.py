@@ -55,12 +55,13 @@ def candidates() -> list[Path]:
         dist = importlib.metadata.distribution(DISTRIBUTION)
     except importlib.metadata.PackageNotFoundError:
         dist = None
-    marker = f"share/{DISTRIBUTION}/"
-    for f in (dist.files or ()) if dist is not None else ():
-        posix = f.as_posix()
-        if marker in posix:
-            out.append(Path(str(dist.locate_file(posix[: posix.index(marker) + len(marker) - 1]))))  # type: ignore[union-attr]
-            break
+    if dist is not None:
+        share = f"share/{DISTRIBUTION}"
+        for f in dist.files or ():
+            posix = f.as_posix()
+            if f"{share}/" in posix:  # e.g. cmeel.prefix/share/example-robot-data/robots/...
+                out.append(Path(str(dist.locate_file(posix[: posix.index(share) + len(share)]))))
+                break
     for entry in sys.path:
         out.append(Path(entry) / "cmeel.prefix" / "share" / DISTRIBUTION)
     out += [Path(sys.prefix) / "share" / DISTRIBUTION, Path("/opt/openrobots/share") / DISTRIBUTION]
@@ -89,6 +90,11 @@ def _config(module: RobotModule) -> ExampleRobotDataConfig:
 def share_dir(module: RobotModule) -> Path:
     """``share/example-robot-data`` holding the module's URDF (and SRDF)."""
     return find_share_dir(_config(module).files, module.name)
+
+
+def urdf_path(module: RobotModule) -> Path:
+    """The module's URDF file in the share folder."""
+    return share_dir(module) / _config(module).urdf
 
 
 def urdf_text(module: RobotModule) -> str:

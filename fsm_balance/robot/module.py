@@ -190,7 +190,7 @@ class RobotModule:
     @cached_property
     def urdf_path(self) -> Path:
         if self.config.urdf is None:
-            return example_robot_data.share_dir(self) / self.config.example_robot_data.urdf  # type: ignore[union-attr]
+            return example_robot_data.urdf_path(self)
         return self.config.urdf.resolve(self.directory)
 
     @cached_property

@@ -98,6 +98,16 @@ def test_scene_sensors_on_the_geom_bodies(g1: RobotModule) -> None:
         assert mj.body(sensor.body_id).name == geom_body == g1.config.surfaces[sensor.surface].body, name
 
 
+@requires_g1
+@pytest.mark.parametrize("config", ["configs/compliant_standing.yaml", "configs/hand_on_table.yaml"])
+def test_scenarios_resolve_for_g1(config: str) -> None:
+    """The robots.g1 sections name only G1 bodies: every state, task and push resolves at load time."""
+    from fsm_balance.config.loader import load_scenario
+
+    scenario = load_scenario(ROOT / config, ["robot=g1"])
+    assert {p.body for p in scenario.config.perturbations} == {"torso_link"}
+
+
 def _run(tmp_path: Path, config: str, duration: float, *overrides: str) -> dict:
     summary = tmp_path / "out.json"
     args = [sys.executable, "-m", "fsm_balance.cli", "run", str(ROOT / config), "--headless", "--duration",
