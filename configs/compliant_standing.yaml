@@ -96,10 +96,13 @@ robots:
         reference: {settle_time: 0.0}
   g1:                             # fsm-balance run configs/compliant_standing.yaml --set robot=g1
     # Unitree G1 (34.4 kg, CoM 0.67 m up, soles 0.206 x 0.074, servos kp 2000) on the same pads, with
-    # the JVRC-1 tuning above. Single 0.1 s pushes at torso_link (t = 3 s, bisected to +-5 N) that
+    # the JVRC-1 tuning above. Single 0.1 s pushes at torso_link (t = 3 s, bisected to < 10 N) that
     # HalfSitting alone survives: +x 104, -x 104, +y 147 N (falls at 112 / 112 / 156). The
     # controller survives +x 104, -x 104, +y 169 N (falls at 110 / 110 / 176): in x both hold to
     # the same push, the controller with a smaller peak (72 against 90 mm at +x 104 N).
+    # This sequence: the controller stands (native = PlaCo; peaks 63 / 61 / 107 mm, the right sole
+    # lifts for 0.9 s in the +y push); HalfSitting alone falls at the -x push. In torque mode the
+    # JVRC-1 torque tuning falls at the first push (not tuned for the G1).
     perturbations:
       - {at: 3.0, body: torso_link, force: [100.0, 0.0, 0.0], duration: 0.1}
       - {at: 6.0, body: torso_link, force: [-100.0, 0.0, 0.0], duration: 0.1}
