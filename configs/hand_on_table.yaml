@@ -144,9 +144,10 @@ robots:
     # Measured (native = PlaCo): the palm lands at 14.9 s and holds ~44 N; the 3-contact balance
     # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 8.6 mm, settled to 3 mm in
     # 0.3 s; NoBalance: 10.1 mm, a 5 mm offset left. The palm tips onto its edge as on JVRC-1.
-    # Single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N (falls at 128),
-    # NoBalance 146 N (falls at 156); at 104 N the controller peaks at 35 mm and settles in 0.9 s,
-    # NoBalance at 37 mm, unsettled. Both lift the palm off the table above ~100 N.
+    # Single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N with a 0.33 m
+    # excursion (falls at 128), NoBalance 146 N (falls at 156). At 104 N the controller peaks at
+    # 35 mm and settles in 0.9 s, NoBalance peaks at 37 mm, unsettled. Both lift the palm off the
+    # table above ~100 N.
     environment:
       objects:                  # top 0.78 m: palm at (0.22, -0.22) with the fingers forward, every arm
         Table: {size: [0.16, 0.24, 0.78], position: [0.22, -0.22, 0.39]}   # joint >= 24 % of its range from its limits
