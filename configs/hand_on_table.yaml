@@ -140,3 +140,35 @@ robots:
       Reach:
         tasks:
           hand: {offset_rotation: [0.0, 0.0, -0.5]}
+  g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
+    # Measured (native = PlaCo): the palm lands at 14.9 s and holds ~44 N; the 3-contact balance
+    # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 8.6 mm, settled to 3 mm in
+    # 0.3 s; NoBalance: 10.1 mm, a 5 mm offset left. The palm tips onto its edge as on JVRC-1.
+    # Single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N with a 0.33 m
+    # excursion (falls at 128), NoBalance 146 N (falls at 156). At 104 N the controller peaks at
+    # 35 mm and settles in 0.9 s, NoBalance peaks at 37 mm, unsettled. Both lift the palm off the
+    # table above ~100 N.
+    environment:
+      objects:                  # top 0.78 m: palm at (0.22, -0.22) with the fingers forward, every arm
+        Table: {size: [0.16, 0.24, 0.78], position: [0.22, -0.22, 0.39]}   # joint >= 24 % of its range from its limits
+    perturbations:
+      - {at: 17.0, body: torso_link, force: [-50.0, 0.0, 0.0], duration: 0.1}
+    states:
+      Shift:
+        tasks:
+          com: {move_com: [0.03, 0.0, 0.0]}   # [m] the soles are 0.206 m long (JVRC-1: 0.252)
+          torso: {body: torso_link}
+          pelvis: {body: pelvis}
+      Hold:
+        tasks:
+          com: {move_com: [0.03, 0.0, 0.0]}
+          torso: {body: torso_link}
+          pelvis: {body: pelvis}
+      Lift:
+        tasks:
+          hand: {position: [0.10, -0.24, 0.88]}
+      Reach:
+        tasks:
+          hand: {offset_rotation: [0.0, 0.0, 0.0]}
+      Approach:
+        force: 65.0             # [N] 120 N x the mass ratio 34.4 / 62.4
