@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 from typing import Any
 
-from fsm_balance.config.strict import check, key, non_negative, ref, ref_keys
+from fsm_balance.config.strict import check, key, ref, ref_keys
 from fsm_balance.fsm.state import State, StateConfig
 
 

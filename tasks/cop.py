@@ -135,13 +135,6 @@ class CoPTask(FrameTask):
         f, t = w
         return np.array([-t[1] / f[2], t[0] / f[2]])
 
-    def set_admittance(self, couple: Array, force: Array) -> None:
-        """Admittance gains [rad/(s.N.m)], [m/(s.N)] (surface axes)."""
-        couple, force = np.asarray(couple, float).reshape(3), np.asarray(force, float).reshape(3)
-        if np.any(couple < 0) or np.any(force < 0):
-            raise ConfigError(f"task '{self.name}': admittance gains must be >= 0")
-        self.admittance_couple, self.admittance_force = couple.copy(), force.copy()
-
     def set_feedforward_velocity(self, linear: Array, angular: Array) -> None:
         """Surface-frame velocity added to the admittance velocity [m/s, rad/s]."""
         self.feedforward_velocity = np.concatenate([np.asarray(linear, float).reshape(3), np.asarray(angular, float).reshape(3)])

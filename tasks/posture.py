@@ -85,11 +85,6 @@ class PostureTask(Task):
                 raise UnknownNameError("joint", j, self.joints)
         self.invalidate()
 
-    def set_target_vector(self, target: Array) -> None:
-        """Set every row's target at once [rad] (row order = ``joints``)."""
-        self.target[:] = np.asarray(target, dtype=float)
-        self.invalidate()
-
     def reset(self) -> None:
         """Target = the current posture, zero velocity and acceleration."""
         self.target[:] = self.model.q[self._qi]

@@ -163,10 +163,3 @@ class ReducedModel:
         """Reference forces and moments on the robot, world frame, (n,3) each."""
         return np.stack([c.force for c in self.contacts]), np.stack([c.moment for c in self.contacts])
 
-    def contact_index(self, name: str) -> int:
-        """Index of the contact called ``name``."""
-        for i, c in enumerate(self.contacts):
-            if c.name == name:
-                return i
-        raise ModelError(f"no contact '{name}'; contacts: {', '.join(c.name for c in self.contacts)}")
-

@@ -28,12 +28,6 @@ def cross(a: Array, b: Array) -> Array:
     return np.stack([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0], axis=-1)
 
 
-def vee(S: ArrayLike) -> Array:
-    """vec(S): the inverse of :func:`skew` (reads the antisymmetric part's entries)."""
-    S = np.asarray(S, dtype=float)
-    return np.array([S[2, 1], S[0, 2], S[1, 0]])
-
-
 def theta(R: ArrayLike) -> Array:
     """Θ(R) = 0.5 vec(R − Rᵀ), the axis-sine of R (eq. 2.18)."""
     R = np.asarray(R, dtype=float)

@@ -225,5 +225,3 @@ class Executor:
         """Tear the active state down (end of run, or the enclosing Meta state ending)."""
         self._teardown(ctl)
 
-    def transitions_from(self, state: str) -> list[Transition]:
-        return [t for (s, _o), t in self.transitions.items() if s == state]
