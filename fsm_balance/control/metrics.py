@@ -15,32 +15,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fsm_balance.mechanics import Wrench, cop_margin
 from fsm_balance.timing import TickTimer
+
 if TYPE_CHECKING:  # the simulator imports MuJoCo
     from fsm_balance.sim.simulator import PushRecord
 
 
 def cop_in_surface(force: np.ndarray, torque: np.ndarray) -> np.ndarray:
-    """CoP (x, y) [m] in the surface frame from a wrench about the surface origin."""
-    fz = float(force[2])
-    if fz <= 1e-9:
-        return np.array([np.nan, np.nan])
-    return np.array([-torque[1] / fz, torque[0] / fz])
-
-
-def cop_margin(cop: np.ndarray, half_extents: tuple[float, float]) -> float:
-    """Distance [m] from the CoP to the nearest rectangle edge; negative outside."""
-    if not np.all(np.isfinite(cop)):
-        return -float(max(half_extents))
-    return float(min(half_extents[0] - abs(cop[0]), half_extents[1] - abs(cop[1])))
-
-
-def friction_ratio(force: np.ndarray) -> float:
-    """|f_t| / f_n; infinite when the normal force is not positive."""
-    fz = float(force[2])
-    if fz <= 1e-9:
-        return float("inf")
-    return float(np.hypot(force[0], force[1]) / fz)
+    """CoP (x, y) [m] in the surface frame (mechanics' zero-force rule: NaN without normal force)."""
+    return Wrench(force, torque).cop()
 
 
 @dataclass(frozen=True)
@@ -116,7 +100,7 @@ class Metrics:
         cop = cop_in_surface(force, torque)
         lifted = float(force[2]) < self.min_normal_force
         margin = -float(max(half_extents)) if lifted else cop_margin(cop, half_extents)
-        ratio = float("inf") if lifted else friction_ratio(force)
+        ratio = float("inf") if lifted else Wrench(force, torque).friction_ratio()
         if t >= self.settle_time:
             s = self.contacts[name]
             s.samples += 1
