@@ -65,7 +65,8 @@ class CompliantBalance(State):
 
     def start(self, ctl: Any) -> None:
         cfg = self.config
-        self.law = CompliantLaw(cfg, dt=ctl.dt, capture_at_once=ctl.control_mode == "torque")
+        self.law = CompliantLaw(cfg, dt=ctl.dt, capture_at_once=ctl.control_mode == "torque",
+                                half_extents={n: sf.half_extents for n, sf in ctl.module.surfaces.items()})
         self.enabled = cfg.enabled
         self.elapsed = 0.0  # [s]
         self._rng = np.random.default_rng(0)
@@ -135,7 +136,8 @@ class CompliantBalance(State):
         ctl.com_reference = obs.com.copy()
         ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(self.active), "gain_ms": gain.ms, "method": gain.method})
         ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_method": gain.method, "captures": gain.count,
-                                           "contacts": list(self.active), "nx": gain.nx}
+                                           "contacts": list(self.active), "nx": gain.nx,
+                                           **({"limits": self.law.limit_stats.summary} if self.config.limits.any else {})}
         self._register(ctl)
 
     def _hold_targets(self) -> None:

@@ -11,6 +11,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Literal, TypeVar
 
+from fsm_balance.balance.limits import LimitsConfig
 from fsm_balance.config.strict import ScalarOrVec3, check, key, non_negative, positive, ref_keys
 
 T = TypeVar("T")
@@ -125,3 +126,4 @@ class CompliantLawConfig:
     reference: ReferenceConfig = field(default_factory=ReferenceConfig)
     max_acceleration: float | None = field(default=None, metadata=check(positive))  # [m/s^2] clamp on |u|
     switch_blend: float = field(default=0.3, metadata=check(non_negative))  # [s] old -> new commands after a re-capture; 0: at once
+    limits: LimitsConfig = field(default_factory=LimitsConfig)  # contact limits inside the law (eq. C.1–C.2); default: none

@@ -10,8 +10,9 @@ each tick and applies the :class:`BalanceCommand` it gets back:
    builds the reduced model (SPEC §2), its trade-off W (eq. 2.27) and the LQR gain
    (``lqr_solve``, cached by its inputs); a re-capture while running (a new contact set, a
    tuning change) starts the switch blend (:mod:`~fsm_balance.balance.blend`);
-3. :meth:`CompliantLaw.command` evaluates u = −K_y y^Δ (:mod:`~fsm_balance.balance.feedback`)
-   and returns per-contact CoM-frame accelerations and the CoM/base PD targets (eq. 5.5–5.8).
+3. :meth:`CompliantLaw.command` evaluates u = −K_y y^Δ (:mod:`~fsm_balance.balance.feedback`),
+   projected onto admissible contact wrenches when ``limits`` are configured (eq. C.1–C.2,
+   :mod:`~fsm_balance.balance.limits`, built at each capture from the same Riccati solution), and returns per-contact CoM-frame accelerations and the CoM/base PD targets (eq. 5.5–5.8).
 
 The live-tuning knobs (``W_override``, ``Q_scale``) act at the next capture.
 """
@@ -19,6 +20,7 @@ The live-tuning knobs (``W_override``, ``Q_scale``) act at the next capture.
 from __future__ import annotations
 
 import time as _time
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
@@ -33,6 +35,7 @@ from fsm_balance.balance.compliant_config import (
     overlay,
 )
 from fsm_balance.balance.feedback import BalanceReference, Feedback, LawOutput
+from fsm_balance.balance.limits import LimitStats, build_limits
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.balance.rest import RestDetector
 from fsm_balance.compliance import ContactModel, ReducedModel, TradeOff, input_weights, lqr_solve, state_weights
@@ -42,7 +45,7 @@ from fsm_balance.compliance import ContactModel, ReducedModel, TradeOff, input_w
 class GainInfo:
     """How the last gain was obtained."""
 
-    ms: float  # [ms] wall time of the capture (model, trade-off, LQR)
+    ms: float  # [ms] wall time of the capture (model, trade-off, LQR, contact limits)
     method: str  # lqr_solve's method ("sda", "scipy", ...)
     count: int  # captures so far
     nx: int  # state dimension
@@ -63,9 +66,12 @@ class BalanceCommand:
 class CompliantLaw:
     """See the module docstring."""
 
-    def __init__(self, config: CompliantLawConfig, *, dt: float, capture_at_once: bool = False) -> None:
+    def __init__(self, config: CompliantLawConfig, *, dt: float, capture_at_once: bool = False,
+                 half_extents: Mapping[str, tuple[float, float]] | None = None) -> None:
         self.config = config
         self.dt = dt  # [s] control period (discrete LQR, blend timing)
+        self.half_extents = dict(half_extents or {})  # [m] surface -> CoP rectangle (limits.cop)
+        self.limit_stats = LimitStats()  # the projection's outcomes over the run
         self.rest = RestDetector(config.reference, at_once=capture_at_once)
         self.feedback: Feedback | None = None
         self.targets: PDTargets | None = None  # the PD targets as the tasks hold them
@@ -134,7 +140,9 @@ class CompliantLaw:
         P = input_weights(np.asarray(self.config.P, float), len(surfaces))
         sol = lqr_solve(trade.A_y, trade.B_y, trade.Q_y(Q), P, form=self.config.lqr, dt=self.dt)
         reference = BalanceReference(obs.time, com, R, kin, tuple(surfaces))
-        self.feedback = Feedback(model, trade, sol.K, reference, self.config.max_acceleration)
+        limits = build_limits(self.config.limits, model, sol, P, trade, [self.half_extents.get(s) for s in surfaces],
+                              form=self.config.lqr, dt=self.dt)
+        self.feedback = Feedback(model, trade, sol.K, reference, self.config.max_acceleration, limits)
         new_targets = PDTargets(obs.plan_com.copy(), obs.plan_base_rotation.copy())
         self.blend = None
         self.targets = new_targets
@@ -150,6 +158,8 @@ class CompliantLaw:
         if self.feedback is None or self.targets is None:
             raise RuntimeError("CompliantLaw.command before capture")
         out = self.feedback.evaluate(obs)
+        if out.limits is not None:
+            self.limit_stats.record(out.limits)
         surfaces = self.feedback.reference.surfaces
         u = out.per_contact(surfaces)
         blend = self.blend

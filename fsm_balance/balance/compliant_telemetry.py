@@ -20,6 +20,7 @@ from typing import Any, Protocol
 import numpy as np
 
 from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
+from fsm_balance.balance.limits_telemetry import register_limits_telemetry
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput
 
@@ -75,6 +76,7 @@ def register_telemetry(owner: LawOwner, ctl: Any) -> None:
             ctl.logger.add(owner, f"balance/{key}", commanded(lambda c, key=key: getattr(c.output, key)), size=nx)
         ctl.logger.add(owner, "balance/u", commanded(lambda c: c.output.u), size=nu)
         ctl.logger.add(owner, "balance/switch_blend", commanded(lambda c: c.blend))
+        register_limits_telemetry(owner, ctl)
     for s in surfaces:
         _contact_entries(owner, ctl, s)
         elements.append(Arrow(f"reference force {s}", lambda s=s: ctl.real.frame_pose(s)[1].copy(),

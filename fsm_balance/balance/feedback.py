@@ -8,7 +8,8 @@ force–kinematics trade-off (W, N) and the LQR gain. It evaluates
     y^Δ = (I − W) x^Δ + W z^Δ                                                           (eq. 2.27)
     u   = −K_y y^Δ  (clipped to ± max_acceleration when set)                             (eq. 2.28)
 
-on a :class:`~fsm_balance.balance.observation.BalanceObservation`.
+then, with contact limits, u projected onto the commands whose predicted contact wrenches stay
+admissible (eq. C.1–C.2, :mod:`~fsm_balance.balance.limits`), on a :class:`~fsm_balance.balance.observation.BalanceObservation`.
 """
 
 from __future__ import annotations
@@ -17,8 +18,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from fsm_balance.balance.limits import LimitsOutcome, project_command
 from fsm_balance.balance.observation import BalanceObservation, theta
 from fsm_balance.compliance import ReducedModel, TradeOff
+from fsm_balance.compliance.constrained import ConstrainedLqr
 from fsm_balance.compliance.wrench import z_delta_from_wrenches_on_robot
 
 
@@ -41,6 +44,7 @@ class LawOutput:
     z: np.ndarray
     y: np.ndarray
     u: np.ndarray
+    limits: LimitsOutcome | None = None  # the projection of this tick (None: no limits, u = −K_y y^Δ)
 
     def per_contact(self, surfaces: tuple[str, ...]) -> dict[str, np.ndarray]:
         """u split per surface: (6,) CoM-frame (linear [m/s²], angular [rad/s²]), base axes."""
@@ -55,7 +59,8 @@ class Feedback:
     trade: TradeOff
     K: np.ndarray  # (6 n, nx)
     reference: BalanceReference
-    max_acceleration: float | None = None  # [m/s^2] clamp on every entry of u
+    max_acceleration: float | None = None  # [m/s^2] clamp on every entry of u (before the projection)
+    limits: ConstrainedLqr | None = None  # eq. C.1–C.2 around the same reference; None: the plain LQR
 
     def x_delta(self, obs: BalanceObservation) -> np.ndarray:
         ref = self.reference
@@ -86,7 +91,10 @@ class Feedback:
         u = -self.K @ y
         if self.max_acceleration is not None:
             u = np.clip(u, -self.max_acceleration, self.max_acceleration)
-        return LawOutput(x, z, y, u)
+        if self.limits is None:
+            return LawOutput(x, z, y, u)
+        projected = project_command(self.limits, obs, self.reference.surfaces, x, u)
+        return LawOutput(x, z, y, projected.command.u, projected)
 
     def reference_wrenches(self) -> dict[str, tuple[np.ndarray, np.ndarray]]:
         """surface -> (force [N], moment [N.m]) of the reference, on the robot, world axes."""
