@@ -70,3 +70,16 @@ def test_talos_runs_compliant_standing_with_no_code_change(tmp_path: Path) -> No
     assert s["robot"] == "talos" and s["fell"] is False and s["pushes"] == 3
     assert all(p["body"] == "torso_2_link" for p in s["push_log"])
     assert s["qp_failures"] == 0
+
+
+@pytest.mark.slow
+def test_contact_limits_in_the_law_hold_through_the_pushes(tmp_path: Path) -> None:
+    """The scenario enables the law's contact limits (eq. C.1–C.2): the projection acts during the
+    pushes, never fails nor needs its soft fallback, and the robot stands with both soles loaded."""
+    s = run(tmp_path)
+    assert s["exit_code"] == 0 and s["fell"] is False and s["pushes"] == 3
+    limits = s["extra"]["balance"]["limits"]
+    assert limits["optimal"] > 0  # the LQR command left the admissible set and was projected
+    assert limits["failed"] == 0 and limits["softened"] == 0
+    assert limits["ticks"] == limits["inactive"] + limits["optimal"]
+    assert all(c["lifted_ticks"] == 0 for c in s["contacts"].values())
