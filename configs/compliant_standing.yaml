@@ -63,10 +63,12 @@ states:
     lqr: continuous               # discrete (eq. 5.9-5.13) measured ~2 mm worse
     contact_feedback: measured
     # Contact limits inside the law (eq. C.1-C.2, fsm_balance/balance/limits.py): each tick the LQR
-    # command is projected so that every sole's predicted wrench (20, 50, 100 ms ahead, from its
-    # measured one) keeps f_z >= 10 N, inside the friction pyramid of mu 0.7 and the CoP inside the
-    # sole. Measured effect on this sequence: benchmarks/README.md, "Contact limits in the law".
-    limits: {friction: 0.7, cop: true, min_force: 10.0}
+    # command is projected so that every sole's predicted wrench (100 ms ahead, from its measured
+    # one) keeps f_z >= 10 N, inside the friction pyramid of mu 0.7 and the CoP inside the sole.
+    # horizon [0.1] and not the default [0.02, 0.05, 0.1]: with the 20 ms row the +y push left both
+    # CoPs pinned to the side edges and the load swinging between the feet (28 mm off at t = 12 s).
+    # Measured effect on this sequence: benchmarks/README.md, "Contact limits in the law".
+    limits: {friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it

@@ -38,7 +38,7 @@ states:
     P: 0.7
     lqr: continuous
     contact_feedback: measured
-    limits: {friction: 0.7, cop: true, min_force: 10.0}
+    limits: {friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it
