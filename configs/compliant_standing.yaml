@@ -82,6 +82,9 @@ control_modes:                  # merged when simulation.control_mode matches (a
         Q:                      # 5.2's Q_c, a stiffer CoM block; in position mode it lifts a sole
           com: {position: 1.7e6, orientation: 1.0e4, velocity: 300.0, angular_velocity: 2.7e4}
           contact: {position: 3.0e6, orientation: 1.0e5, velocity: 1.0e5, angular_velocity: 1.0e4}
+        # No contact limits in torque mode: with them (as above) it falls at 2.7 s, before the first
+        # push, the projection active on 85 % of the ticks from the capture on, 42 QP failures.
+        limits: {friction: null, cop: false, min_force: 0.0}
 
 robots:
   talos:                          # fsm-balance run configs/compliant_standing.yaml --set robot=talos
