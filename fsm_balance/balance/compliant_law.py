@@ -12,7 +12,8 @@ each tick and applies the :class:`BalanceCommand` it gets back:
    tuning change) starts the switch blend (:mod:`~fsm_balance.balance.blend`);
 3. :meth:`CompliantLaw.command` evaluates u = −K_y y^Δ (:mod:`~fsm_balance.balance.feedback`),
    projected onto admissible contact wrenches when ``limits`` are configured (eq. C.1–C.2,
-   :mod:`~fsm_balance.balance.limits`, built at each capture from the same Riccati solution), and returns per-contact CoM-frame accelerations and the CoM/base PD targets (eq. 5.5–5.8).
+   :mod:`~fsm_balance.balance.limits`, built at each capture from the same Riccati solution), and
+   returns per-contact CoM-frame accelerations and the CoM/base PD targets (eq. 5.5–5.8).
 
 The live-tuning knobs (``W_override``, ``Q_scale``) act at the next capture.
 """

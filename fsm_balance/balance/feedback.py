@@ -9,7 +9,8 @@ force–kinematics trade-off (W, N) and the LQR gain. It evaluates
     u   = −K_y y^Δ  (clipped to ± max_acceleration when set)                             (eq. 2.28)
 
 then, with contact limits, u projected onto the commands whose predicted contact wrenches stay
-admissible (eq. C.1–C.2, :mod:`~fsm_balance.balance.limits`), on a :class:`~fsm_balance.balance.observation.BalanceObservation`.
+admissible (eq. C.1–C.2, :mod:`~fsm_balance.balance.limits`), on a
+:class:`~fsm_balance.balance.observation.BalanceObservation`.
 """
 
 from __future__ import annotations
