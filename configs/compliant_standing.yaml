@@ -23,7 +23,8 @@ contacts:
 perturbations:                  # 0.1 s pushes at the torso (WAIST_R_S centre of mass, 1.25 m above the soles)
   # Single-push limits on these pads, bisected to +-5 N (benchmarks/README.md). HalfSitting alone
   # survives +x 172 N, -x 177 N, +y 163 N, so of these three pushes only +x exceeds it (it falls
-  # there). This controller survives +x 200 N, -x 200 N, +y 243 N.
+  # there). This controller survived +x 200 N, -x 200 N, +y 243 N without its contact limits; with
+  # them (25 N ladder) +x 175-200 N, -x 200-225 N, +y 200-225 N.
   - {at: 3.0, body: WAIST_R_S, force: [180.0, 0.0, 0.0], duration: 0.1}
   - {at: 6.0, body: WAIST_R_S, force: [-125.0, 0.0, 0.0], duration: 0.1}
   - {at: 9.0, body: WAIST_R_S, force: [0.0, 160.0, 0.0], duration: 0.1}
@@ -67,7 +68,8 @@ states:
     # one) keeps f_z >= 10 N, inside the friction pyramid of mu 0.7 and the CoP inside the sole.
     # horizon [0.1] and not the default [0.02, 0.05, 0.1]: with the 20 ms row the +y push left both
     # CoPs pinned to the side edges and the load swinging between the feet (28 mm off at t = 12 s).
-    # Measured effect on this sequence: benchmarks/README.md, "Contact limits in the law".
+    # On this sequence: peaks 75 / 34 / 59 mm, settled within 2.3 / 0.8 / 1.2 s, no lifted sole
+    # (benchmarks/README.md, "Contact limits in the law").
     limits: {friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
