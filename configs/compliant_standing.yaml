@@ -23,8 +23,8 @@ contacts:
 perturbations:                  # 0.1 s pushes at the torso (WAIST_R_S centre of mass, 1.25 m above the soles)
   # Single-push limits on these pads, bisected to +-5 N (benchmarks/README.md). HalfSitting alone
   # survives +x 172 N, -x 177 N, +y 163 N, so of these three pushes only +x exceeds it (it falls
-  # there). This controller survived +x 200 N, -x 200 N, +y 243 N without its contact limits; with
-  # them (25 N ladder) +x 175-200 N, -x 200-225 N, +y 200-225 N.
+  # there). This controller survived +x 200 N, -x 200 N, +y 243 N (with its contact limits on, 25 N
+  # ladder: +x 175-200 N, -x 200-225 N, +y 200-225 N).
   - {at: 3.0, body: WAIST_R_S, force: [180.0, 0.0, 0.0], duration: 0.1}
   - {at: 6.0, body: WAIST_R_S, force: [-125.0, 0.0, 0.0], duration: 0.1}
   - {at: 9.0, body: WAIST_R_S, force: [0.0, 160.0, 0.0], duration: 0.1}
@@ -63,14 +63,13 @@ states:
     P: 0.7
     lqr: continuous               # discrete (eq. 5.9-5.13) measured ~2 mm worse
     contact_feedback: measured
-    # Contact limits inside the law (eq. C.1-C.2, fsm_balance/balance/limits.py): each tick the LQR
-    # command is projected so that every sole's predicted wrench (100 ms ahead, from its measured
-    # one) keeps f_z >= 10 N, inside the friction pyramid of mu 0.7 and the CoP inside the sole.
-    # horizon [0.1] and not the default [0.02, 0.05, 0.1]: with the 20 ms row the +y push left both
-    # CoPs pinned to the side edges and the load swinging between the feet (28 mm off at t = 12 s).
-    # On this sequence: peaks 75 / 34 / 59 mm, settled within 2.3 / 0.8 / 1.2 s, no lifted sole
-    # (benchmarks/README.md, "Contact limits in the law").
-    limits: {friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}
+    # Contact limits inside the law (eq. C.1-C.2, fsm_balance/balance/limits.py) are OFF here: with
+    #   --set "states.Compliant.limits={friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}"
+    # each tick the LQR command is projected so that every sole's predicted wrench (100 ms ahead,
+    # from its measured one) keeps f_z >= 10 N, the friction pyramid of mu 0.7 and the CoP inside the
+    # sole. Measured on this sequence: peaks 75 / 34 / 59 mm (without: 74 / 33 / 60), settled within
+    # 2.3 / 0.8 / 1.2 s, and a lower single-push limit in +x and +y (benchmarks/README.md, "Contact
+    # limits in the law"); in torque mode it falls. Not better yet, so not the default.
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it
@@ -84,9 +83,6 @@ control_modes:                  # merged when simulation.control_mode matches (a
         Q:                      # 5.2's Q_c, a stiffer CoM block; in position mode it lifts a sole
           com: {position: 1.7e6, orientation: 1.0e4, velocity: 300.0, angular_velocity: 2.7e4}
           contact: {position: 3.0e6, orientation: 1.0e5, velocity: 1.0e5, angular_velocity: 1.0e4}
-        # No contact limits in torque mode: with them (as above) it falls at 2.7 s, before the first
-        # push, the projection active on 85 % of the ticks from the capture on, 42 QP failures.
-        limits: {friction: null, cop: false, min_force: 0.0}
 
 robots:
   talos:                          # fsm-balance run configs/compliant_standing.yaml --set robot=talos

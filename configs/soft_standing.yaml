@@ -30,7 +30,8 @@ states:
   Compliant:
     base: CompliantBalance
     model: {Kfp: 2.4e4, Kfd: 900.0, Ktp: 320.0, Ktd: 13.5}   # belief: table 4.1 with -20 % stiffness, -10 % damping
-    # W, Q, P, contact feedback and contact limits: compliant_standing.yaml's tuning, unchanged.
+    # W, Q, P and contact feedback: compliant_standing.yaml's tuning, unchanged (contact limits off, as
+    # there: with them the y survival drops from 225 to 175 N, benchmarks/README.md).
     W: {force: 0.35, moment: 0.5}
     Q:
       com: {position: 1.0e6, orientation: 3.0e4, velocity: 300.0, angular_velocity: 3000.0}
@@ -38,7 +39,6 @@ states:
     P: 0.7
     lqr: continuous
     contact_feedback: measured
-    limits: {friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it

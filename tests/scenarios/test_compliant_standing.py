@@ -74,9 +74,10 @@ def test_talos_runs_compliant_standing_with_no_code_change(tmp_path: Path) -> No
 
 @pytest.mark.slow
 def test_contact_limits_in_the_law_hold_through_the_pushes(tmp_path: Path) -> None:
-    """The scenario enables the law's contact limits (eq. C.1–C.2): the projection acts during the
-    pushes, never fails nor needs its soft fallback, and the robot stands with both soles loaded."""
-    s = run(tmp_path)
+    """With the law's contact limits on (eq. C.1–C.2; the scenario's documented --set): the projection
+    acts during the pushes, never fails nor needs its soft fallback, and the robot stands with both
+    soles loaded."""
+    s = run(tmp_path, "states.Compliant.limits={friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}")
     assert s["exit_code"] == 0 and s["fell"] is False and s["pushes"] == 3
     limits = s["extra"]["balance"]["limits"]
     assert limits["optimal"] > 0  # the LQR command left the admissible set and was projected
