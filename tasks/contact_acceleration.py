@@ -22,7 +22,6 @@ from dataclasses import dataclass, field
 from typing import Any, ClassVar
 
 import numpy as np
-import pinocchio as pin
 
 from fsm_balance.config.strict import check, non_negative
 from fsm_balance.robot.model import RobotModel
@@ -33,9 +32,17 @@ def skew(w: Array) -> Array:
     return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
 
 
+def cross(a: Array, b: Array) -> Array:
+    """a × b of two 3-vectors; the same products and differences as ``np.cross`` (bit-identical),
+    without its axis handling (~10 us a call)."""
+    a0, a1, a2 = a.tolist()
+    b0, b1, b2 = b.tolist()
+    return np.array([a1 * b2 - a2 * b1, a2 * b0 - a0 * b2, a0 * b1 - a1 * b0])
+
+
 def base_state(model: RobotModel) -> tuple[Array, Array]:
     """(R_b world <- base, ω_b [rad/s] world) of the free-flyer."""
-    R = pin.Quaternion(np.asarray(model.q[3:7])).toRotationMatrix()
+    R = model.base_rotation()
     return R, R @ model.v[3:6]
 
 
@@ -60,7 +67,7 @@ def com_frame_state(model: RobotModel, surface: str) -> tuple[Array, Array, Arra
     v, wc = model.frame_velocity(surface)
     c, cd = model.com(), model.com_velocity()
     rel = p - c
-    return R.T @ rel, R.T @ Rc, R.T @ (v - cd - np.cross(w, rel)), R.T @ (wc - w)
+    return R.T @ rel, R.T @ Rc, R.T @ (v - cd - cross(w, rel)), R.T @ (wc - w)
 
 
 @dataclass(frozen=True, kw_only=True)

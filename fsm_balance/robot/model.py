@@ -132,9 +132,16 @@ class RobotModel:
         self._mass_matrix: Array | None = None
         self._nle: Array | None = None
         self._coriolis: Array | None = None
+        self._base_rotation: Array | None = None
         self.tick += 1
 
     # ---- frames --------------------------------------------------------------------------
+    def base_rotation(self) -> Array:
+        """R world <- free-flyer base from q's quaternion (computed once per tick, a copy returned)."""
+        if self._base_rotation is None:
+            self._base_rotation = pin.Quaternion(self.q[3:7]).toRotationMatrix()
+        return self._base_rotation.copy()
+
     def frame_pose(self, name: str) -> tuple[Array, Array]:
         """(R world <- frame, p [m] in world); read from pinocchio once per tick, copies returned."""
         fid = self.frame_id(name)
