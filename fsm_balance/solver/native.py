@@ -18,10 +18,12 @@
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import daqp
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
@@ -45,7 +47,6 @@ from fsm_balance.solver.task import Task
 Array = NDArray[np.float64]
 
 _SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
-    "daqp": {},
     "quadprog": {},
     "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0, "backend": "dense"},
     "osqp": {"eps_abs": 1e-6, "eps_rel": 1e-6, "polishing": True, "max_iter": 20000, "verbose": False},
@@ -166,11 +167,39 @@ def build_qp(
     )
 
 
+_DAQP_FREE = -1e30  # daqp's "no lower bound" (as qpsolvers passes it)
+_DAQP_EQUALITY = 5  # daqp's sense flag of an equality row
+
+
+def _solve_daqp(qp: QPProblem) -> Array:
+    """x* of ``qp`` by one ``daqp.solve`` call on the rows qpsolvers' daqp backend would build
+    (bounds, then G x ≤ h, then A x = b as equality rows), so the result is the same."""
+    n, ms, mineq, meq = qp.g.shape[0], qp.lb.shape[0], qp.G.shape[0], qp.A_eq.shape[0]
+    A = np.empty((mineq + meq, n))
+    A[:mineq] = qp.G
+    A[mineq:] = qp.A_eq
+    upper = np.concatenate([qp.ub, qp.h, qp.b_eq])
+    lower = np.full(ms + mineq + meq, _DAQP_FREE)
+    lower[:ms] = qp.lb
+    sense = np.zeros(ms + mineq + meq, dtype=ctypes.c_int)
+    sense[ms + mineq:] = _DAQP_EQUALITY
+    try:
+        with SOLVER_CALL:  # the raw solver call (the tick's floor, fsm_balance.timing)
+            x, _, exitflag, _ = daqp.solve(qp.H, qp.g, A, upper, lower, sense, primal_start=None)
+    except Exception as exc:  # every solver error becomes a SolverError
+        raise SolverError(f"daqp failed: {type(exc).__name__}: {exc}") from None
+    if exitflag <= 0 or not np.all(np.isfinite(x)):
+        raise SolverError("daqp found no solution")
+    return np.asarray(x, dtype=float)
+
+
 def solve_qp(qp: QPProblem, solver: str) -> Array:
-    """x* of ``qp`` with a qpsolvers backend (``daqp``, ``quadprog``, ``proxqp``, ``osqp``);
-    SolverError when none is found."""
+    """x* of ``qp`` with ``daqp`` (called directly, :func:`_solve_daqp`) or a qpsolvers backend
+    (``quadprog``, ``proxqp``, ``osqp``); SolverError when none is found."""
     if solver not in QP_SOLVERS:
         raise SolverError(f"unknown qp_solver '{solver}' (choose from {', '.join(QP_SOLVERS)})")
+    if solver == "daqp":
+        return _solve_daqp(qp)
     P, G, A = qp.H, qp.G, qp.A_eq
     lb, ub = qp.lb, qp.ub
     if solver in ("quadprog", "osqp"):
