@@ -92,18 +92,21 @@ def layout(model: RobotModel, contacts: Sequence[Contact], torque_mode: bool) ->
 def _task_objective(model: RobotModel, tasks: Sequence[Task], n: int, regularization: float) -> tuple[Array, Array]:
     """(H, g) of Σ w ‖J q̈ − r‖²_diag(dimWeight) + regularization ‖q̈‖² on an n-variable x."""
     nv = model.nv
-    H = np.zeros((n, n))
-    g = np.zeros(n)
-    objectives = [t.objective() for t in tasks]
-    objectives = [o for o in objectives if o.weights.shape[0]]
-    if objectives:
+    objectives = [o for o in (t.objective() for t in tasks) if o.weights.shape[0]]
+    if objectives and n == nv:  # position mode: the products are H and g themselves
         J = np.vstack([o.jacobian for o in objectives])
-        r = np.concatenate([o.reference for o in objectives])
-        w = np.concatenate([o.weights for o in objectives])
-        WJ = w[:, None] * J
-        H[:nv, :nv] = J.T @ WJ
-        g[:nv] = -(WJ.T @ r)
-    H[np.arange(nv), np.arange(nv)] += regularization
+        WJ = np.concatenate([o.weights for o in objectives])[:, None] * J
+        H = J.T @ WJ
+        g = -(WJ.T @ np.concatenate([o.reference for o in objectives]))
+    else:
+        H = np.zeros((n, n))
+        g = np.zeros(n)
+        if objectives:
+            J = np.vstack([o.jacobian for o in objectives])
+            WJ = np.concatenate([o.weights for o in objectives])[:, None] * J
+            H[:nv, :nv] = J.T @ WJ
+            g[:nv] = -(WJ.T @ np.concatenate([o.reference for o in objectives]))
+    H.flat[: nv * (n + 1) : n + 1] += regularization  # the first nv diagonal entries
     return H, g
 
 
@@ -124,10 +127,11 @@ def build_qp(
     H, g = _task_objective(model, tasks, n, cfg.regularization)
 
     eq_rows = [c.kinematic_rows(model) for c in contacts]
-    A_eq = [np.hstack([A, np.zeros((A.shape[0], nf))]) for A, _ in eq_rows]
+    A_eq = [A for A, _ in eq_rows] if nf == 0 else [np.hstack([A, np.zeros((A.shape[0], nf))]) for A, _ in eq_rows]
     b_eq = [b for _, b in eq_rows]
-    lb = np.full(n, -np.inf)
-    ub = np.full(n, np.inf)
+    lb = np.empty(n)
+    ub = np.empty(n)
+    lb[nv:], ub[nv:] = -np.inf, np.inf  # the wrenches (torque mode)
     lb[:6], ub[:6] = -cfg.base_bound, cfg.base_bound
     lb[6:nv], ub[6:nv] = formulation.joint_limits.bounds(model)
 
