@@ -29,7 +29,9 @@ from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfi
 
 
 def skew(w: Array) -> Array:
-    return np.array([[0.0, -w[2], w[1]], [w[2], 0.0, -w[0]], [-w[1], w[0], 0.0]])
+    """S(w), S(w) x = w × x."""
+    w0, w1, w2 = np.asarray(w, dtype=float).tolist()
+    return np.array([[0.0, -w2, w1], [w2, 0.0, -w0], [-w1, w0, 0.0]])
 
 
 def cross(a: Array, b: Array) -> Array:

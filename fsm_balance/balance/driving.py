@@ -44,7 +44,7 @@ def observe(ctl: Any, frames: Mapping[str, ContactFrame], surfaces: Iterable[str
     contacts' CoM-frame kinematics from the QP robot (thesis fig. 3.7) or, with
     ``measured_kinematics``, the observed one; ``world_wrench(surface)`` the measured wrenches."""
     real = ctl.real
-    R = pin.Quaternion(np.asarray(real.q[3:7])).toRotationMatrix()
+    R = real.base_rotation()
     contacts = []
     for s in surfaces:
         p, R_cb, pd, w_cb = frames[s].com_frame_state(real if measured_kinematics else None)

@@ -333,8 +333,13 @@ class FrameTask(Task):
         m, rows = self.model, self.rows
         R, p = m.frame_pose(self.frame)
         v, w = m.frame_velocity(self.frame)
-        e = np.concatenate([self.target_position - p, pin.log3(self.target_rotation @ R.T)])
-        e_dot = self.target_velocity - np.concatenate([v, w])
+        e = np.empty(6)
+        e[:3] = self.target_position - p
+        e[3:] = pin.log3(self.target_rotation @ R.T)
+        e_dot = np.empty(6)
+        e_dot[:3] = v
+        e_dot[3:] = w
+        e_dot = self.target_velocity - e_dot
         J = m.frame_jacobian(self.frame)
         b = m.frame_jdot_v(self.frame)
         ff = self.target_acceleration

@@ -54,4 +54,6 @@ class JointLimits:
         v_lo = np.where(self._limited, np.maximum(-self._v_max, damp_lo), -self._v_max)  # [rad/s]
         v_hi = np.where(self._limited, np.minimum(self._v_max, damp_hi), self._v_max)
         v_hi = np.maximum(v_hi, v_lo)  # beyond both safety margins (tiny ranges): keep the set non-empty
-        return Bounds(np.clip((v_lo - qd) / dt, -bound, bound), np.clip((v_hi - qd) / dt, -bound, bound))
+        # np.clip as maximum then minimum (the same values without np.clip's wrapper)
+        return Bounds(np.minimum(np.maximum((v_lo - qd) / dt, -bound), bound),
+                      np.minimum(np.maximum((v_hi - qd) / dt, -bound), bound))
