@@ -39,6 +39,9 @@ class JointLimits:
         self._q_s = config.security * rng
         vel = config.velocity_scale * model.velocity_limit  # [rad/s]
         self._v_max = np.where(np.isfinite(vel), vel, bound)
+        self._v_min = -self._v_max
+        self._scale = config.damper / (self._q_i - self._q_s)  # ζ / (q_i − q_s) [1/s]
+        self._all_limited = bool(np.all(self._limited))
         self._jq = slice(7, 7 + nj)
         self._jv = slice(6, 6 + nj)
 
@@ -48,11 +51,14 @@ class JointLimits:
         if not self.config.enabled:
             return Bounds(np.full(model.n_joints, -bound), np.full(model.n_joints, bound))
         q, qd = model.q[self._jq], model.v[self._jv]
-        scale = self.config.damper / (self._q_i - self._q_s)  # ζ / (q_i − q_s)
+        scale = self._scale
         damp_lo = -scale * ((q - model.lower_position_limit) - self._q_s)
         damp_hi = scale * ((model.upper_position_limit - q) - self._q_s)
-        v_lo = np.where(self._limited, np.maximum(-self._v_max, damp_lo), -self._v_max)  # [rad/s]
-        v_hi = np.where(self._limited, np.minimum(self._v_max, damp_hi), self._v_max)
+        v_lo = np.maximum(self._v_min, damp_lo)  # [rad/s]
+        v_hi = np.minimum(self._v_max, damp_hi)
+        if not self._all_limited:  # unlimited joints: the velocity limit alone
+            v_lo = np.where(self._limited, v_lo, self._v_min)
+            v_hi = np.where(self._limited, v_hi, self._v_max)
         v_hi = np.maximum(v_hi, v_lo)  # beyond both safety margins (tiny ranges): keep the set non-empty
         # np.clip as maximum then minimum (the same values without np.clip's wrapper)
         return Bounds(np.minimum(np.maximum((v_lo - qd) / dt, -bound), bound),
