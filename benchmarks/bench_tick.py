@@ -2,7 +2,7 @@
 
 Each variant is one headless ``fsm-balance run`` of the scenario (the same loop and summary,
 in-process); the figures come from that run's summary ``timing``. The floor of a tick is the raw
-solver call (daqp through qpsolvers, or PlaCo's ``solve``) plus its raw ``mj_step`` calls;
+solver call (``daqp.solve`` itself, or PlaCo's ``solve``) plus its raw ``mj_step`` calls;
 everything above it is the Python around them. Variants: both backends × both control modes × without and
 with the log.
 
