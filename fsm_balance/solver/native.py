@@ -18,10 +18,12 @@
 
 from __future__ import annotations
 
+import ctypes
 from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import daqp
 import numpy as np
 import qpsolvers
 from numpy.typing import NDArray
@@ -45,7 +47,6 @@ from fsm_balance.solver.task import Task
 Array = NDArray[np.float64]
 
 _SOLVER_OPTIONS: dict[str, dict[str, Any]] = {
-    "daqp": {},
     "quadprog": {},
     "proxqp": {"eps_abs": 1e-9, "eps_rel": 0.0, "backend": "dense"},
     "osqp": {"eps_abs": 1e-6, "eps_rel": 1e-6, "polishing": True, "max_iter": 20000, "verbose": False},
@@ -91,18 +92,21 @@ def layout(model: RobotModel, contacts: Sequence[Contact], torque_mode: bool) ->
 def _task_objective(model: RobotModel, tasks: Sequence[Task], n: int, regularization: float) -> tuple[Array, Array]:
     """(H, g) of Σ w ‖J q̈ − r‖²_diag(dimWeight) + regularization ‖q̈‖² on an n-variable x."""
     nv = model.nv
-    H = np.zeros((n, n))
-    g = np.zeros(n)
-    objectives = [t.objective() for t in tasks]
-    objectives = [o for o in objectives if o.weights.shape[0]]
-    if objectives:
+    objectives = [o for o in (t.objective() for t in tasks) if o.weights.shape[0]]
+    if objectives and n == nv:  # position mode: the products are H and g themselves
         J = np.vstack([o.jacobian for o in objectives])
-        r = np.concatenate([o.reference for o in objectives])
-        w = np.concatenate([o.weights for o in objectives])
-        WJ = w[:, None] * J
-        H[:nv, :nv] = J.T @ WJ
-        g[:nv] = -(WJ.T @ r)
-    H[np.arange(nv), np.arange(nv)] += regularization
+        WJ = np.concatenate([o.weights for o in objectives])[:, None] * J
+        H = J.T @ WJ
+        g = -(WJ.T @ np.concatenate([o.reference for o in objectives]))
+    else:
+        H = np.zeros((n, n))
+        g = np.zeros(n)
+        if objectives:
+            J = np.vstack([o.jacobian for o in objectives])
+            WJ = np.concatenate([o.weights for o in objectives])[:, None] * J
+            H[:nv, :nv] = J.T @ WJ
+            g[:nv] = -(WJ.T @ np.concatenate([o.reference for o in objectives]))
+    H.flat[: nv * (n + 1) : n + 1] += regularization  # the first nv diagonal entries
     return H, g
 
 
@@ -123,10 +127,11 @@ def build_qp(
     H, g = _task_objective(model, tasks, n, cfg.regularization)
 
     eq_rows = [c.kinematic_rows(model) for c in contacts]
-    A_eq = [np.hstack([A, np.zeros((A.shape[0], nf))]) for A, _ in eq_rows]
+    A_eq = [A for A, _ in eq_rows] if nf == 0 else [np.hstack([A, np.zeros((A.shape[0], nf))]) for A, _ in eq_rows]
     b_eq = [b for _, b in eq_rows]
-    lb = np.full(n, -np.inf)
-    ub = np.full(n, np.inf)
+    lb = np.empty(n)
+    ub = np.empty(n)
+    lb[nv:], ub[nv:] = -np.inf, np.inf  # the wrenches (torque mode)
     lb[:6], ub[:6] = -cfg.base_bound, cfg.base_bound
     lb[6:nv], ub[6:nv] = formulation.joint_limits.bounds(model)
 
@@ -166,11 +171,39 @@ def build_qp(
     )
 
 
+_DAQP_FREE = -1e30  # daqp's "no lower bound" (as qpsolvers passes it)
+_DAQP_EQUALITY = 5  # daqp's sense flag of an equality row
+
+
+def _solve_daqp(qp: QPProblem) -> Array:
+    """x* of ``qp`` by one ``daqp.solve`` call on the rows qpsolvers' daqp backend would build
+    (bounds, then G x ≤ h, then A x = b as equality rows), so the result is the same."""
+    n, ms, mineq, meq = qp.g.shape[0], qp.lb.shape[0], qp.G.shape[0], qp.A_eq.shape[0]
+    A = np.empty((mineq + meq, n))
+    A[:mineq] = qp.G
+    A[mineq:] = qp.A_eq
+    upper = np.concatenate([qp.ub, qp.h, qp.b_eq])
+    lower = np.full(ms + mineq + meq, _DAQP_FREE)
+    lower[:ms] = qp.lb
+    sense = np.zeros(ms + mineq + meq, dtype=ctypes.c_int)
+    sense[ms + mineq:] = _DAQP_EQUALITY
+    try:
+        with SOLVER_CALL:  # the raw solver call (the tick's floor, fsm_balance.timing)
+            x, _, exitflag, _ = daqp.solve(qp.H, qp.g, A, upper, lower, sense, primal_start=None)
+    except Exception as exc:  # every solver error becomes a SolverError
+        raise SolverError(f"daqp failed: {type(exc).__name__}: {exc}") from None
+    if exitflag <= 0 or not np.all(np.isfinite(x)):
+        raise SolverError("daqp found no solution")
+    return np.asarray(x, dtype=float)
+
+
 def solve_qp(qp: QPProblem, solver: str) -> Array:
-    """x* of ``qp`` with a qpsolvers backend (``daqp``, ``quadprog``, ``proxqp``, ``osqp``);
-    SolverError when none is found."""
+    """x* of ``qp`` with ``daqp`` (called directly, :func:`_solve_daqp`) or a qpsolvers backend
+    (``quadprog``, ``proxqp``, ``osqp``); SolverError when none is found."""
     if solver not in QP_SOLVERS:
         raise SolverError(f"unknown qp_solver '{solver}' (choose from {', '.join(QP_SOLVERS)})")
+    if solver == "daqp":
+        return _solve_daqp(qp)
     P, G, A = qp.H, qp.G, qp.A_eq
     lb, ub = qp.lb, qp.ub
     if solver in ("quadprog", "osqp"):
