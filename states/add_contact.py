@@ -27,6 +27,15 @@ target moves (a guarded move, no admittance):
 5. The contact is registered with ``ctl.add_contact`` (the QP holds it from then on;
    CompliantBalance picks it up, re-captures its reference and recomputes its gain). Output ``OK``.
 
+**Measuring as it touches**: through the approach and stop phases the normal force is recorded
+against the surface's penetration along the env normal (observed robot, ``ctl.real``); at the
+handoff :func:`~fsm_balance.compliance.estimator_approach.first_estimate_from_approach` fits the
+contact's normal stiffness and puts it in ``ctl.datastore`` under
+:func:`~fsm_balance.balance.estimation.approach_key` (``AddContact::<surface>::normal_stiffness``),
+where a balance estimating its contacts (``model: {estimate: true}``) takes it as the new
+contact's first normal stiffness. The ``add_contact_done`` event reports it (None: the samples in
+contact did not identify a slope).
+
 The surface stops before the contact is registered because a kinematic contact constraint only
 cancels the surface's acceleration: registered while moving, it would keep the approach speed.
 If neither criterion fires within ``timeout`` [s] the surface is stopped and held without a
@@ -56,6 +65,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from fsm_balance.balance.estimation import approach_key
+from fsm_balance.compliance.estimator_approach import first_estimate_from_approach
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError, RuntimeFault
 from fsm_balance.fsm.executor import StateDef, StateLibrary
@@ -142,6 +153,7 @@ class AddContact(State):
         self.base_travel = 0.0  # [m] travelled before it
         self.settle_elapsed = 0.0  # [s]
         self.cop = np.zeros(2)  # [m] measured CoP, surface frame
+        self.touch: list[tuple[float, float]] = []  # (penetration [m] along -normal, normal force [N]) while approaching
         self.phase = "approach"
         self.reason = ""
         self.task = None
@@ -175,6 +187,8 @@ class AddContact(State):
             self.output("OK")
             return True
         fz = self.normal_force(ctl)
+        if self.phase in ("approach", "stop") and fz is not None:
+            self.touch.append((-float(self.task.normal @ ctl.real.frame_pose(cfg.surface)[1]), fz))
         if self.phase in ("stop", "settle", "hold") and self.reason == "force" and fz is not None and fz < cfg.resume_ratio * cfg.force:
             self._resume(ctl, fz)
         if self.phase == "approach":
@@ -220,13 +234,26 @@ class AddContact(State):
             left = max(0.0, 1.0 - self.handoff_elapsed / cfg.handoff_time) if cfg.handoff_time > 0.0 else 0.0
             self.task.set_stiffness(left * self.gains[0], left * self.gains[1])
             if left == 0.0:
+                stiffness = self._measured_stiffness(ctl)
                 ctl.add_contact(self.spec)
                 self.phase = "done"
                 self.output("OK")
                 ctl.fsm_event("add_contact_done", {"state": self.name, "surface": cfg.surface, "reason": self.reason,
-                                                   "force": fz, "cop": self.cop.tolist(), "elapsed": self.elapsed})
+                                                   "force": fz, "cop": self.cop.tolist(), "elapsed": self.elapsed,
+                                                   "normal_stiffness": stiffness})
                 return True
         return False
+
+    def _measured_stiffness(self, ctl: Any) -> float | None:
+        """The approach's force-vs-penetration slope [N/m] into ``ctl.datastore`` (module docstring)."""
+        if not self.touch:
+            return None
+        penetration, force = np.array(self.touch).T
+        estimate = first_estimate_from_approach(penetration, force)
+        if estimate is None:
+            return None
+        ctl.datastore[approach_key(self.config.surface)] = estimate
+        return estimate.value
 
     def _levelled(self, ctl: Any) -> bool:
         """One CoP-admittance step; True once the CoP is inside the tolerance rectangle."""

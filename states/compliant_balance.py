@@ -7,7 +7,9 @@ the observed robot, each contact's CoM-frame kinematics (eq. 5.1–5.4) from the
 (``contact_feedback: control``, thesis fig. 3.7) or the observed one, the F/T wrenches in world
 axes — and applies the law's commands: CoM-frame contact accelerations turned into world targets
 with the CoM and base-orientation PD tasks' accelerations (eq. 5.5–5.8). The reference is
-captured once the robot has settled, and again whenever the balanced contact set changes.
+captured once the robot has settled, and again whenever the balanced contact set changes. With
+``model: {estimate: true}`` the belief follows the online contact estimates and the gain is
+recomputed around the held reference when they move (:mod:`fsm_balance.balance.estimation`).
 Telemetry is registered on ``ctl.logger`` / ``ctl.gui`` (category "Compliant balance").
 """
 
@@ -21,6 +23,8 @@ import numpy as np
 from fsm_balance.balance import BalanceCommand, BalanceObservation, CompliantLaw, CompliantLawConfig
 from fsm_balance.balance.driving import CompositeInertia, check_force_sensors, observe, release, restore
 from fsm_balance.balance.compliant_telemetry import register_telemetry
+from fsm_balance.balance.estimation import BalanceEstimation, approach_key, surface_samples
+from fsm_balance.balance.estimation_telemetry import register_estimation, summarize
 from fsm_balance.balance.predicted_wrench import ConstraintsConfig, PredictedWrenchLimits
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError
@@ -78,6 +82,7 @@ class CompliantBalance(State):
         self.active: tuple[str, ...] = ()
         self.observation: BalanceObservation | None = None
         self.command: BalanceCommand | None = None
+        self.estimation = BalanceEstimation(cfg.model.estimation) if cfg.model.estimate else None
         ctl.com_reference = ctl.real.com().copy()
         self._register(ctl)
 
@@ -150,8 +155,9 @@ class CompliantBalance(State):
         if ctl.control_mode == "torque":
             self._feed_measured_wrenches(ctl)
         obs = self.observation = self.observe(ctl)
-        if changed and self.law.captured:
-            self.capture(ctl, obs)
+        regain = self._estimate(ctl, obs)
+        if (changed or regain is not None) and self.law.captured:
+            self.capture(ctl, obs if changed else regain)
         if not self.law.captured:
             self._hold_still()
             if self.law.waiting(obs):
@@ -165,6 +171,18 @@ class CompliantBalance(State):
             self.output("OK")
             return True
         return False
+
+    def _estimate(self, ctl: Any, obs: BalanceObservation) -> BalanceObservation | None:
+        """Feed the contact estimators; the held-reference observation when the belief moved."""
+        if self.estimation is None:
+            return None
+        known = tuple(self.estimation.contacts)
+        regain = self.estimation.tick(self.law, obs, surface_samples(ctl, obs, self.active),
+                                      lambda s: ctl.datastore.get(approach_key(s)))
+        summarize(ctl, self.estimation)
+        if tuple(self.estimation.contacts) != known and not self.law.captured:
+            self._register(ctl)
+        return regain
 
     def _hold_still(self) -> None:
         for task in self.contact_tasks.values():
@@ -206,6 +224,8 @@ class CompliantBalance(State):
         ctl.logger.remove(self)
         ctl.gui.remove(self)
         register_telemetry(self, ctl)
+        if self.estimation is not None:
+            register_estimation(self, ctl, self.law, self.estimation)
 
 
 STATES = {"CompliantBalance": CompliantBalance}

@@ -11,6 +11,7 @@ import dataclasses
 from dataclasses import dataclass, field
 from typing import Literal, TypeVar
 
+from fsm_balance.balance.estimation_config import EstimationConfig
 from fsm_balance.config.strict import ScalarOrVec3, check, key, non_negative, positive, ref_keys
 
 T = TypeVar("T")
@@ -53,7 +54,15 @@ STIFFNESS_DEFAULTS = StiffnessConfig(Kfp=2.5e4, Kfd=300.0, Ktp=500.0, Ktd=1.0)
 
 @dataclass(frozen=True, kw_only=True)
 class ModelConfig(StiffnessConfig):
+    """The belief: the stiffness keys (top level, then ``per_contact``), ``scale`` on the
+    stiffnesses Kfp and Ktp of every contact (the thesis' robustness test, §4.3.1, scales the
+    belief's stiffness), and ``estimate``: the belief follows the online estimates
+    (:mod:`fsm_balance.balance.estimation`, tuned by ``estimation``)."""
+
     per_contact: dict[str, StiffnessConfig] = field(default_factory=dict, metadata=ref_keys("surface"))
+    scale: float = field(default=1.0, metadata=check(positive))  # [-] on Kfp and Ktp of every contact
+    estimate: bool = False  # estimate each balanced contact's compliance online; the belief follows it
+    estimation: EstimationConfig = field(default_factory=EstimationConfig)
 
 
 @dataclass(frozen=True, kw_only=True)

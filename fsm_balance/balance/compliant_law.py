@@ -13,7 +13,8 @@ each tick and applies the :class:`BalanceCommand` it gets back:
 3. :meth:`CompliantLaw.command` evaluates u = −K_y y^Δ (:mod:`~fsm_balance.balance.feedback`)
    and returns per-contact CoM-frame accelerations and the CoM/base PD targets (eq. 5.5–5.8).
 
-The live-tuning knobs (``W_override``, ``Q_scale``) act at the next capture.
+The live-tuning knobs (``W_override``, ``Q_scale``) and the belief set by :meth:`CompliantLaw.set_belief`
+(the online estimation, :mod:`~fsm_balance.balance.estimation`) act at the next capture.
 """
 
 from __future__ import annotations
@@ -73,6 +74,7 @@ class CompliantLaw:
         self.gain: GainInfo | None = None
         self.W_override: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # surface -> (w_force, w_moment) from the panel
         self.Q_scale = {"com": 1.0, "contact": 1.0}
+        self.beliefs: dict[str, dict[str, np.ndarray]] = {}  # surface -> {Kfp, Kfd, Ktp, Ktd} replacing the config's
 
     @property
     def captured(self) -> bool:
@@ -92,9 +94,17 @@ class CompliantLaw:
 
     # -- per-contact parameters (one merge: defaults, top level, per contact) ---------------------
     def stiffness(self, surface: str) -> dict[str, np.ndarray]:
+        """The belief of ``surface``: :meth:`set_belief`'s, else the config's (stiffnesses × ``model.scale``)."""
+        if surface in self.beliefs:
+            return {n: v.copy() for n, v in self.beliefs[surface].items()}
         m = self.config.model
         k = overlay(STIFFNESS_DEFAULTS, m, m.per_contact.get(surface))
-        return {n: np.asarray(getattr(k, n), dtype=float) for n in ("Kfp", "Kfd", "Ktp", "Ktd")}
+        scale = {"Kfp": m.scale, "Ktp": m.scale}
+        return {n: scale.get(n, 1.0) * np.asarray(getattr(k, n), dtype=float) for n in ("Kfp", "Kfd", "Ktp", "Ktd")}
+
+    def set_belief(self, surface: str, stiffness: dict[str, np.ndarray]) -> None:
+        """Replace the belief of ``surface`` ({Kfp, Kfd, Ktp, Ktd}, contact-frame 3-vectors); used at the next capture."""
+        self.beliefs[surface] = {n: np.broadcast_to(np.asarray(stiffness[n], float), (3,)).copy() for n in ("Kfp", "Kfd", "Ktp", "Ktd")}
 
     def effective_w(self, surface: str) -> tuple[np.ndarray, np.ndarray]:
         """(w_force, w_moment) of ``surface``: the panel's override, else the config's (base axes)."""
