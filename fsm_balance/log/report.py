@@ -7,7 +7,9 @@ log copied off the machine that made it is enough. Figures, after chapter 5 of t
 - ``cop.png``: CoP x and y [mm] of each contact in its sole frame, sole limits dashed;
 - ``normal_force.png``: measured − reference normal force [N] per contact, against the balance
   state's reference wrench when it ran and against the QP's contact wrench;
-- ``friction_ratio.png``: |f_t| / f_n per contact, the friction coefficient dashed.
+- ``friction_ratio.png``: |f_t| / f_n per contact, the friction coefficient dashed;
+- ``estimates.png`` (runs with ``model: {estimate: true}`` only): belief, estimate and truth of
+  the contacts' compliance (:mod:`fsm_balance.log.report_estimates`).
 
 Every plot marks the FSM state starts (dotted lines, labelled on top) and the pushes (shaded).
 ``report.md`` holds the run metadata, CoM error and contact statistics over the summary's
@@ -33,6 +35,7 @@ from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.transforms import blended_transform_factory  # noqa: E402
 
 from fsm_balance.log.reader import RunLog  # noqa: E402
+from fsm_balance.log.report_estimates import figure_estimates  # noqa: E402
 
 STYLE = {
     "font.family": "serif",
@@ -383,6 +386,9 @@ def make_report(log: RunLog | Path, out: Path) -> Report:
             notes.append(f"no {name.replace('_', ' ')} figure: the log has no such series")
         else:
             figures[name] = fig
+    estimates = figure_estimates(log, out, marks)  # only in runs that estimated their contacts: no note without
+    if estimates is not None:
+        figures["estimates"] = estimates
     if "normal_force" in figures and not any(p.label == BALANCE_REF for p in figures["normal_force"].series):
         notes.append("no balance-state reference wrench in this run: the normal force is compared to the QP's contact force only")
     markdown = out / "report.md"
