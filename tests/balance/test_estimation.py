@@ -62,7 +62,7 @@ def no_approach(surface: str) -> ParameterEstimate | None:
 def run(lw: CompliantLaw, est: BalanceEstimation, seconds: float, **sample_args: object) -> list[BalanceObservation]:
     """Tick the estimation for ``seconds``; capture whatever it asks for; the observations it asked to capture."""
     regains = []
-    for i in range(int(round(seconds / DT))):
+    for i in range(round(seconds / DT)):
         t = i * DT
         regain = est.tick(lw, observe(t), {s: sample(t, **sample_args) for s in FEET}, no_approach)  # type: ignore[arg-type]
         if regain is not None:
@@ -112,7 +112,7 @@ def test_invalid_samples_are_ignored(bad: dict[str, object]) -> None:
     lw, est = law(0.3), BalanceEstimation(EstimationConfig())
     assert run(lw, est, 2.0, **bad) == []
     for c in est.contacts.values():
-        assert c.estimator.invalid == int(round(2.0 / DT)) and not c.valid
+        assert c.estimator.invalid == round(2.0 / DT) and not c.valid
         assert not c.estimate.stiffness_ready.any() and not c.estimate.damping_ready.any()
     np.testing.assert_allclose(lw.stiffness("LeftFoot")["Kfp"], 0.3 * TRUE_K[:3])
     assert est.updates == 0 and lw.gain.count == 1
