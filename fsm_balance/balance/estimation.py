@@ -2,7 +2,8 @@
 
 One :class:`~fsm_balance.compliance.estimator.ContactEstimator` per balanced contact, started
 from the law's belief of that contact (or, for a contact AddContact just made, with the normal
-stiffness its guarded approach measured: :func:`approach_key` in ``ctl.datastore``). Each tick
+stiffness its guarded approach measured: :func:`approach_key` in ``ctl.datastore``; it becomes the
+belief too when its std is below ``confidence`` × its value). Each tick
 (:meth:`BalanceEstimation.tick`):
 
 1. every balanced contact gets one sample (:func:`contact_signals`): the observed robot's surface
@@ -147,7 +148,8 @@ class BalanceEstimation:
         self.pending_since: float | None = None  # [s] when a followed estimate first crossed the threshold
 
     def sync(self, law: CompliantLaw, surfaces: Iterable[str], approach: Callable[[str], ParameterEstimate | None]) -> None:
-        """Follow the balanced contact set; a new contact's normal belief is its approach's estimate (when ready)."""
+        """Follow the balanced contact set; a new contact's normal belief is its approach's estimate when
+        that is confident (std < ``confidence`` × value), and its estimator starts from it in any case."""
         surfaces = tuple(surfaces)
         for s in [s for s in self.contacts if s not in surfaces]:
             del self.contacts[s]
@@ -156,7 +158,7 @@ class BalanceEstimation:
                 continue
             first = approach(s)
             belief = law.stiffness(s)
-            if first is not None and first.ready:
+            if first is not None and first.std < self.config.confidence * first.value:
                 belief["Kfp"] = np.broadcast_to(belief["Kfp"], (3,)).copy()
                 belief["Kfp"][2] = first.value
                 law.set_belief(s, belief)

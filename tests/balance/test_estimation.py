@@ -127,6 +127,10 @@ def test_the_approach_estimate_is_the_new_contacts_normal_belief() -> None:
     assert est.contacts["RightFoot"].estimate.Kfp[2] == touched.value  # the estimator starts from it too
     est.sync(lw, ("LeftFoot",), no_approach)
     assert set(est.contacts) == {"LeftFoot"}
+    vague = ParameterEstimate(1.9e4, 0.5e4, 10, False)  # too wide to be the belief: the estimator's prior only
+    est.sync(lw, ("LeftFoot", "RightFoot"), lambda s: vague)
+    assert est.contacts["RightFoot"].estimate.Kfp[2] == vague.value
+    assert lw.stiffness("RightFoot")["Kfp"][2] == touched.value  # the belief set before is kept
 
 
 def test_rate_limit() -> None:

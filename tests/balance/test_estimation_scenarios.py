@@ -17,6 +17,12 @@ ROOT = Path(__file__).resolve().parents[2]
 GAINS = ("Kfp", "Kfd", "Ktp", "Ktd")
 
 
+def balance_config_confidence() -> float:
+    from fsm_balance.balance.estimation_config import EstimationConfig
+
+    return EstimationConfig().confidence
+
+
 @pytest.mark.slow
 def test_compliant_standing_with_the_estimator_stands_and_reports_estimates(tmp_path: Path) -> None:
     summary = tmp_path / "summary.json"
@@ -44,7 +50,7 @@ def test_the_approach_estimate_reaches_the_balance() -> None:
     first = ctl.datastore[approach_key("RightHand")]
     done = [e for e in ctl.events if e["kind"] == "add_contact_done"]
     assert len(done) == 1 and done[0]["normal_stiffness"] == first.value
-    assert first.ready and 0.0 < first.value
+    assert 0.0 < first.std < balance_config_confidence() * first.value  # confident: the balance takes it as its belief
     balance = next(p.source for p in ctl.gui.elements() if type(p.source).__name__ == "CompliantBalance")
     assert balance.estimation.contacts["RightHand"].approach is first
     hand = balance.law.feedback.model.contacts[balance.law.reference.surfaces.index("RightHand")]
