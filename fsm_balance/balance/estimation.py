@@ -74,7 +74,7 @@ def whole(sample: SurfaceSample, config: EstimationConfig) -> bool:
 def belief_vector(belief: Belief) -> tuple[np.ndarray, np.ndarray]:
     """(stiffness, damping) (6,) per :data:`AXES` of a belief {Kfp, Kfd, Ktp, Ktd}."""
     b = {n: np.broadcast_to(np.asarray(belief[n], float), (3,)) for n in GAINS}
-    return np.r_[b["Kfp"], b["Ktp"]], np.r_[b["Kfd"], b["Ktd"]]
+    return np.concatenate((b["Kfp"], b["Ktp"])), np.concatenate((b["Kfd"], b["Ktd"]))
 
 
 class ContactEstimation:
@@ -104,9 +104,9 @@ class ContactEstimation:
         """The belief with the followed entries replaced (module docstring), and the largest relative move [-]."""
         e = self.estimate
         k_b, d_b = belief_vector(belief)
-        k_e, d_e = np.r_[e.Kfp, e.Ktp], np.r_[e.Kfd, e.Ktd]
-        k_ok = follow & e.stiffness_ready & (np.r_[e.Kfp_std, e.Ktp_std] < confidence * k_e)
-        d_ok = follow & e.damping_ready & (np.r_[e.Kfd_std, e.Ktd_std] < confidence * d_e)
+        k_e, d_e = np.concatenate((e.Kfp, e.Ktp)), np.concatenate((e.Kfd, e.Ktd))
+        k_ok = follow & e.stiffness_ready & (np.concatenate((e.Kfp_std, e.Ktp_std)) < confidence * k_e)
+        d_ok = follow & e.damping_ready & (np.concatenate((e.Kfd_std, e.Ktd_std)) < confidence * d_e)
         k, d = np.where(k_ok, k_e, k_b), np.where(d_ok, d_e, d_b)
         moved = max(_relative(k, k_b), _relative(d, d_b))
         return {"Kfp": k[:3], "Kfd": d[:3], "Ktp": k[3:], "Ktd": d[3:]}, moved
