@@ -41,6 +41,7 @@ class Ctl(Protocol):
     contacts: dict[tuple[str, str], ContactSpec]
     com_reference: np.ndarray | None  # [m] set by whoever owns the CoM target (the summary's CoM error)
     summary_sections: dict[str, Any]  # states add their own summary entries
+    datastore: dict[str, Any]  # mc_rtc's datastore: values states share (e.g. AddContact's stiffness estimate)
     logger: Logger  # log entries by source (mc_rtc addToLogger)
     gui: Gui  # panel elements by source (mc_rtc addToGUI)
 
