@@ -20,6 +20,7 @@ from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap, apply_override, deep_merge, load_yaml
 from fsm_balance.errors import ConfigError, Mark, PluginError, TypeMismatchError, UnknownNameError
 from fsm_balance.fsm.executor import StateLibrary, Transition
+from fsm_balance.faults.config import check_fault_targets, check_on_fault
 from fsm_balance.fsm.loader import build_library, check_init, parse_transitions
 from fsm_balance.fsm.state import State
 from fsm_balance.plugins import Registry, load_registry
@@ -161,6 +162,9 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
     library = build_library(states_raw, configs_raw, state_registry, ctx)
     transitions = parse_transitions(tree.get("transitions"), library, mark=tree.mark_of("transitions"))
     init = check_init(tree.get("init"), transitions, library, mark=tree.mark_of("init") if "init" in tree else tree.mark)
+    check_fault_targets(config.faults, tree.get("faults"), sensor_surfaces={fs.surface for fs in module.config.force_sensors.values()},
+                        joints=module.actuated_joints, mark=tree.mark_of("faults"))
+    check_on_fault(config.on_fault, library.names(), mark=tree.mark_of("on_fault"))
     return Scenario(yaml_path, config, tree, module, state_registry, task_registry, library, transitions, init, library.ctx, overrides)
 
 

@@ -1,6 +1,7 @@
 """The scenario file's top-level schema (frozen dataclasses, built strictly).
 
 Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``perturbations``,
+``faults``, ``on_fault``, ``sensor_hold``,
 ``StatesPaths``, ``TasksPaths``, ``StepByStep``, ``init``, ``states``, ``configs``,
 ``transitions``, ``contacts``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
 :mod:`fsm_balance.fsm.loader` (they need the state registry); the rest is built here.
@@ -12,6 +13,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fsm_balance.config.strict import check, key, positive
+from fsm_balance.faults.config import FaultConfig
 from fsm_balance.fsm.state import ContactSpec
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
 from fsm_balance.solver.qp import SolverConfig
@@ -25,6 +27,9 @@ class ScenarioConfig:
     solver: SolverConfig = field(default_factory=SolverConfig)
     environment: EnvironmentConfig = field(default_factory=EnvironmentConfig)
     perturbations: tuple[PerturbationConfig, ...] = ()
+    faults: tuple[FaultConfig, ...] = ()  # injected faults (fsm_balance/faults/config.py)
+    on_fault: str | None = None  # the fallback state a fault that cannot be bridged forces (checked: it exists)
+    sensor_hold: float = field(default=0.05, metadata=check(positive))  # [s] the observer bridges a bad F/T sample this long
     states_paths: tuple[str, ...] = field(default=(), metadata=key("StatesPaths"))
     tasks_paths: tuple[str, ...] = field(default=(), metadata=key("TasksPaths"))
     step_by_step: bool = field(default=False, metadata=key("StepByStep"))

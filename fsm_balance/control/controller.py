@@ -31,6 +31,7 @@ from fsm_balance.control.metrics import ContactSample, Metrics
 from fsm_balance.control.observer import GroundTruthObserver, Observation, Observer
 from fsm_balance.control.summary import push_json
 from fsm_balance.errors import ConfigError, UnknownNameError
+from fsm_balance.faults.monitor import FaultMonitor
 from fsm_balance.mechanics import GRAVITY_ACCELERATION
 from fsm_balance.timing import PHYSICS_CALL, SOLVER_CALL
 from fsm_balance.fsm.executor import Executor
@@ -84,6 +85,7 @@ class Controller(FsmHost):
         self.sim = Simulator(self.module, cfg.simulation, cfg.environment, list(cfg.perturbations), self.q)
         self.observer: Observer = observer or GroundTruthObserver()
         self.observation: Observation = self.observer.observe(self.sim.observe())
+        self.faults = FaultMonitor.of(self)  # injected faults and their outcomes (fsm_balance/faults/monitor.py)
         self.real.update(self.observation.q, self.observation.v)
         self.metrics = Metrics(loaded_force=0.1 * self.real.mass * GRAVITY_ACCELERATION)
         self.com_reference: np.ndarray | None = None
@@ -202,7 +204,8 @@ class Controller(FsmHost):
         t_obs = self.time  # [s] the observation's time: metrics and logs are stamped with it
         self._drain()
         self._scripted_pushes()
-        self.observation = self.observer.observe(self.sim.observe())
+        self.observation = self.observer.observe(self.faults.observe(self, self.sim.observe()))
+        self.faults.check_observation(self)
         self.real.update(self.observation.q, self.observation.v)
         if self.control_mode == "torque":
             self.q, self.v = self.observation.q.copy(), self.observation.v.copy()
@@ -211,7 +214,7 @@ class Controller(FsmHost):
         self.executor.run(self, keep_state=True)
         timer.mark("fsm")
         SOLVER_CALL.lap()  # only this tick's solver calls count
-        result = self.solver.solve()
+        result = self.faults.solved(self, self.solver.solve())
         if result.success:
             self.qdd = result.qdd
             if result.tau is not None:
@@ -221,7 +224,8 @@ class Controller(FsmHost):
         self.metrics.qp_ms.append(result.solve_time * 1e3)
         timer.mark("qp")
         timer.carve("qp", "solver", SOLVER_CALL.lap())
-        self._command(result)
+        if result.success:  # a failed QP holds the last command (FaultMonitor.solved bounds it)
+            self._command(result)
         timer.mark("command")
         PHYSICS_CALL.lap()
         self.sim.step(self.substeps)

@@ -10,7 +10,9 @@ limit ``until`` (``completed``), and, for a headless run without a time limit, t
 ended, at most :data:`HEADLESS_CAP`). After each tick: a fall or divergence the simulator reports
 (its message). A :class:`~fsm_balance.errors.FsmBalanceError` raised inside a tick becomes a
 :class:`~fsm_balance.errors.RuntimeFault` (status ``fault: ...``); any other exception ends the
-run with status ``error: ...``. In every case the summary is built and the log closed (with the
+run with status ``error: ...``. A run that reached ``completed`` with its QP failing on its own on
+more than ``solver.max_failure_share`` of the ticks is a fault too
+(:meth:`~fsm_balance.faults.monitor.FaultMonitor.check_run`). In every case the summary is built and the log closed (with the
 summary) before the exception goes on.
 """
 
@@ -138,6 +140,8 @@ def run_controller(ctl: Controller, ending: Ending, on_tick: TickHook | None = N
             if ctl.sim_fell:
                 reason = ctl.sim_status
                 break
+        if reason == "completed":
+            ctl.faults.check_run(ctl)  # a QP failing on too many ticks is a fault, not "completed"
         ctl.status = reason
     except BaseException as exc:
         ctl.status = failure_status(exc)

@@ -4,7 +4,8 @@
 plus per-contact details): scenario, overrides, robot, control_mode, backend, fell, status,
 sim_time, final_state, fsm_complete, states_visited, com_error_max, com_error_final,
 com_drift_max, contacts, cop_margin_min, friction_ratio_max, friction_ratio_unbounded,
-qp_failures, pushes (their number), push_log, push_recovery, timing, log, extra.
+qp_failures, pushes (their number), push_log, push_recovery, timing, log, extra, faults (every
+injected fault and every detected one: at, kind, target, outcome, injected).
 
 The JSON is strict: a non-finite float (the infinite friction ratio of a lifted sole after a
 fall, a NaN from a failed state) becomes ``null``, and :meth:`RunSummary.dumps` refuses to write
@@ -24,6 +25,7 @@ import numpy as np
 
 if TYPE_CHECKING:  # the controller and the simulator import MuJoCo
     from fsm_balance.control.controller import Controller
+    from fsm_balance.faults.monitor import FaultOutcome
     from fsm_balance.sim.simulator import PushRecord
 
 
@@ -109,6 +111,7 @@ class RunSummary:
     timing: Mapping[str, float | int | None]  # tick/QP/step medians [ms], realtime factor, late ticks
     log: str | None  # the .rrd log, None without one
     extra: Mapping[str, Any]  # summary sections the states added
+    faults: tuple[FaultOutcome, ...] = ()  # fsm_balance/faults/monitor.py
 
     @classmethod
     def of(cls, ctl: Controller, wall: float, log: Path | None = None) -> RunSummary:
@@ -141,6 +144,7 @@ class RunSummary:
             timing=m.timing(ctl.time),
             log=None if log is None else str(log),
             extra=ctl.summary_extra(),
+            faults=ctl.faults.outcomes(bool(ctl.sim_fell)),
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -156,7 +160,7 @@ class RunSummary:
             "friction_ratio_unbounded": self.friction_ratio_unbounded, "qp_failures": self.qp_failures,
             "pushes": len(self.pushes), "push_log": [push_json(p) for p in self.pushes],
             "push_recovery": [asdict(r) for r in self.push_recovery], "timing": dict(self.timing),
-            "log": self.log, "extra": dict(self.extra),
+            "log": self.log, "extra": dict(self.extra), "faults": [asdict(f) for f in self.faults],
         })
 
     def dumps(self) -> str:

@@ -187,6 +187,7 @@ class Simulator:
             joint_q = self.data.qpos[info.pin_qpos_adr]
             self.data.ctrl[info.pin_actuator] = info.kp[info.pin_actuator] * joint_q
         self._steps = 0
+        self._stuck: dict[str, float] = {}  # joint_stuck: QP joint -> the angle [rad] it is held at
         self._warnings = self._warning_counts()
         self._fell = False
         self._diverged = False
@@ -233,6 +234,7 @@ class Simulator:
         if not (np.all(np.isfinite(joints_q)) and np.all(np.isfinite(joints_v))):
             raise SimulationError("set_joint_targets(): non-finite reference")
         self.data.ctrl[self.info.pin_actuator] = self._kp_joint * joints_q + self._kv_joint * joints_v
+        self._command_stuck()
         self._stale = True  # actuator forces of the observation follow the new command
 
     def set_joint_torques(self, tau: np.ndarray) -> None:
@@ -243,7 +245,26 @@ class Simulator:
         if not np.all(np.isfinite(joints_tau)):
             raise SimulationError("set_joint_torques(): non-finite torque")
         self.data.ctrl[self.info.pin_actuator] = joints_tau
+        self._command_stuck()
         self._stale = True
+
+    def hold_joints(self, names: list[str]) -> None:
+        """``joint_stuck`` faults: each named QP joint stays where it is now (its servo holds that
+        angle, whatever the command) until it is no longer named."""
+        lay = self.info.layout
+        self._stuck = {n: self._stuck.get(n, float(self.data.qpos[self.info.pin_qpos_adr[lay.joint_names.index(n)]])) for n in names}
+
+    def _command_stuck(self) -> None:
+        """Override the command of the stuck joints: the servo's hold of the stuck angle [rad]
+        (position mode: the reference; torque mode: the PD torque ``kp (q_s - q) - kv q̇`` [N.m])."""
+        info = self.info
+        for name, angle in self._stuck.items():
+            i = info.layout.joint_names.index(name)
+            act = info.pin_actuator[i]
+            if self._torque_mode:
+                self.data.ctrl[act] = info.kp[act] * (angle - self.data.qpos[info.pin_qpos_adr[i]]) - info.kv[act] * self.data.qvel[info.pin_dof_adr[i]]
+            else:
+                self.data.ctrl[act] = info.kp[act] * angle
 
     def push(
         self,

@@ -62,6 +62,8 @@ class SolverConfig:
     passivity_time_constant: float = field(default=0.05, metadata=check(non_negative))  # [s] α_r leaks to α (0: α_r = α + q̈ dt)
     base_bound: float = field(default=1e6, metadata=check(positive))  # |q̈_base| bound (eq. 3.9–3.10)
     posture: PostureTaskDefaults = field(default_factory=lambda: PostureTaskDefaults())  # the FSM's posture task
+    fail_hold_ticks: int = field(default=10, metadata=check(positive))  # a failing QP holds the last command this many ticks, then on_fault
+    max_failure_share: float = field(default=0.05, metadata=check(non_negative))  # QP failures (no qp_fail injected) above this share of ticks: a fault
 
 
 __all__ = ["QP_SOLVERS", "ControlMode", "JointLimitsConfig", "PostureTaskDefaults", "SolverConfig"]

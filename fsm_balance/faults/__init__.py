@@ -1,0 +1,1 @@
+"""Injected faults (``faults:`` in a scenario), their detection and their declared outcomes."""
