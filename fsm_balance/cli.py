@@ -4,7 +4,7 @@ reduced-model demo, compare controllers, and turn run logs into reports.
 Exit status: 0 normal end (or stopped by SIGINT/SIGTERM), 2 bad input (configuration errors and
 unwritable output paths, before any physics: file:line or the flag, and the fix), 3 fall or
 divergence, 4 a fault while running (the summary and the log are still written), 1 anything
-unexpected, 130 interrupted (Ctrl-C) before the run started.
+unexpected, 130 interrupted (Ctrl-C or SIGTERM) before the run started.
 """
 
 from __future__ import annotations
@@ -14,7 +14,9 @@ import importlib
 import json
 import logging
 import math
+import signal
 import sys
+import threading
 from pathlib import Path
 
 from fsm_balance.errors import EXIT_BAD_INPUT, EXIT_FAULT, EXIT_OK, FsmBalanceError, RuntimeFault
@@ -126,13 +128,28 @@ def _cmd_run(args: argparse.Namespace) -> int:
     return run_scenario(options)
 
 
+def _interrupt(_signum: int, _frame: object) -> None:
+    raise KeyboardInterrupt
+
+
 def main(argv: list[str] | None = None) -> int:
+    """The program (``argv`` None: ``sys.argv``). SIGTERM outside a run ends like Ctrl-C (130);
+    as the program, signals are ignored once it returns (the process is ending: no traceback)."""
+    program = argv is None
     argv = sys.argv[1:] if argv is None else argv
+    owner = threading.current_thread() is threading.main_thread()
+    old_term = signal.signal(signal.SIGTERM, _interrupt) if owner else None
     try:
-        return _main(argv)
-    except KeyboardInterrupt:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
-        print("interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        try:
+            return _main(argv)
+        except KeyboardInterrupt:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+    finally:
+        if owner:
+            signal.signal(signal.SIGTERM, signal.SIG_IGN if program else old_term)
+            if program:
+                signal.signal(signal.SIGINT, signal.SIG_IGN)
 
 
 def _main(argv: list[str]) -> int:
