@@ -24,7 +24,12 @@ from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
+from typing import TYPE_CHECKING
+
 import numpy as np
+
+if TYPE_CHECKING:  # imported in the workers only (MuJoCo)
+    from fsm_balance.control.controller import Controller
 
 ROOT = Path(__file__).resolve().parents[1]
 WINDOW = 600.0  # [s] simulated: the first and last windows compared
@@ -72,7 +77,7 @@ class Probe:
         self.com_anchor: np.ndarray | None = None
         self.com_last: np.ndarray | None = None
 
-    def __call__(self, ctl) -> None:  # noqa: ANN001 (the Controller; imported in the worker only)
+    def __call__(self, ctl: Controller) -> None:
         t = ctl.time
         which = "first" if t <= self.first_end else "last" if t > self.last_start else None
         if which is None:
@@ -87,8 +92,14 @@ class Probe:
             self.com_last = com
         self.rss[which] = rss_bytes()
 
-    def growth(self, first: float, last: float) -> float:
-        return 100.0 * (last - first) / first
+
+def growth(first: float, last: float) -> float:
+    """[%] from ``first`` to ``last``."""
+    return 100.0 * (last - first) / first
+
+
+def fmt(value: float | None, spec: str) -> str:
+    return "n/a" if value is None else format(value, spec)
 
 
 def soak_one(name: str, minutes: float, log_dir: str) -> SoakResult:
@@ -114,8 +125,8 @@ def soak_one(name: str, minutes: float, log_dir: str) -> SoakResult:
         scenario=name, status=s.status, fell=s.fell, sim_time=s.sim_time,
         com_drift_mm=float(np.linalg.norm(probe.com_last - probe.com_anchor)) * 1e3 if full else None,
         force_drift_n=float(max(drift)) if drift else None,
-        tick_median_growth_pct=probe.growth(float(np.median(probe.ticks["first"])), float(np.median(probe.ticks["last"]))) if full else None,
-        memory_growth_pct=probe.growth(probe.rss["first"], probe.rss["last"]) if full else None,
+        tick_median_growth_pct=growth(float(np.median(probe.ticks["first"])), float(np.median(probe.ticks["last"]))) if full else None,
+        memory_growth_pct=growth(probe.rss["first"], probe.rss["last"]) if full else None,
         log_mb=log.stat().st_size / 1e6 if log.exists() else 0.0,
     )
 
@@ -136,7 +147,6 @@ def main(argv: list[str] | None = None) -> int:
         log_dir = args.log_dir or tmp
         results = list(pool.map(soak_one, names, [args.minutes] * len(names), [log_dir] * len(names)))
     print(f"{'scenario':22s} {'status':28s} {'CoM mm':>7s} {'F N':>7s} {'tick %':>7s} {'mem %':>7s} {'log MB':>7s}")
-    fmt = lambda v, spec: "n/a" if v is None else format(v, spec)  # noqa: E731
     for r in results:
         print(f"{r.scenario:22s} {r.status[:28]:28s} {fmt(r.com_drift_mm, '7.2f'):>7s} {fmt(r.force_drift_n, '7.1f'):>7s} "
               f"{fmt(r.tick_median_growth_pct, '7.1f'):>7s} {fmt(r.memory_growth_pct, '7.1f'):>7s} {r.log_mb:7.1f}"
