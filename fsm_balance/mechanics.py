@@ -133,6 +133,7 @@ def wrench_cone(*, friction: float | None = None, half_extents: tuple[float, flo
     2. ``friction`` μ: the inscribed pyramid ``|f_x|, |f_y| ≤ μ' f_z`` with μ' = μ/√2, whose edges lie
        on the Coulomb cone (4 rows);
     3. ``half_extents`` (X, Y) [m]: the CoP in the rectangle, ``|τ_x| ≤ Y f_z``, ``|τ_y| ≤ X f_z`` (4 rows);
+       (0, 0) is a point contact: τ_x = τ_y = 0 (and τ_z = 0 with the yaw rows), a force only;
     4. ``yaw``: the torsional bounds τ_min ≤ τ_z ≤ τ_max of Caron, Pham and Nakamura 2015 (mc_rtc's
        ``wrenchFaceMatrix``), 8 rows; needs both ``friction`` and ``half_extents``.
     """
@@ -145,8 +146,8 @@ def wrench_cone(*, friction: float | None = None, half_extents: tuple[float, flo
                  [0.0, 1.0, -mu, 0.0, 0.0, 0.0], [0.0, -1.0, -mu, 0.0, 0.0, 0.0]]
     if half_extents is not None:
         X, Y = (float(v) for v in half_extents)
-        if not (X > 0.0 and Y > 0.0):
-            raise ValueError(f"CoP rows need positive half extents, got {half_extents}")
+        if not (X >= 0.0 and Y >= 0.0):
+            raise ValueError(f"CoP rows need non-negative half extents, got {half_extents}")
         rows += [[0.0, 0.0, -Y, 1.0, 0.0, 0.0], [0.0, 0.0, -Y, -1.0, 0.0, 0.0],
                  [0.0, 0.0, -X, 0.0, 1.0, 0.0], [0.0, 0.0, -X, 0.0, -1.0, 0.0]]
     if yaw:

@@ -94,7 +94,10 @@ class CompliantBalance(State):
         for s in [s for s in self.active if s not in wanted]:
             self.remove_task(ctl, self.contact_tasks.pop(s))
         for s in [s for s in wanted if s not in self.active]:
-            task = ctl.task_of("contact_acceleration", f"{self.name}_{s}", surface=s, weight=self.config.contact_weight)
+            # a point contact (a quadruped's foot) has no commanded rotation: linear rows only
+            rows = (1.0, 1.0, 1.0, 0.0, 0.0, 0.0) if ctl.module.surfaces[s].point else 1.0
+            task = ctl.task_of("contact_acceleration", f"{self.name}_{s}", surface=s, weight=self.config.contact_weight,
+                               dim_weight=rows)
             self.contact_tasks[s] = self.frames[s] = self.add_task(ctl, task)
         restore(ctl, tuple(s for s in self.active if s not in wanted))
         self.active = wanted
@@ -109,6 +112,8 @@ class CompliantBalance(State):
         if w is None:
             raise ConfigError(f"{self.name}: surface '{surface}' has no force sensor; the balance needs one per contact")
         f, t = np.asarray(w[0], float), np.asarray(w[1], float)
+        if ctl.module.surfaces[surface].point:  # a point transmits no moment: the sensor's reading is its offset
+            t = np.zeros(3)
         if self.config.force_noise > 0:
             f = f + self._rng.normal(0.0, self.config.force_noise, 3)
         if self.config.torque_noise > 0:

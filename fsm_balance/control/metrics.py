@@ -3,7 +3,8 @@
 Contact metrics use the measured wrench (environment on robot, surface frame) of each surface
 in the controller's contact set. A contact whose normal force drops below ``min_normal_force``
 counts as lifted: its CoP margin is recorded as the negative of the sole's half length (outside),
-so a lifted sole can never pass as "CoP inside".
+so a lifted sole can never pass as "CoP inside". A point contact (half extents (0, 0)) has its
+CoP at the point (margin 0) while loaded.
 """
 
 from __future__ import annotations
@@ -113,8 +114,9 @@ class Metrics:
         return err
 
     def record_contact(self, t: float, name: str, force: np.ndarray, torque: np.ndarray, half_extents: tuple[float, float]) -> ContactSample:
-        cop = cop_in_surface(force, torque)
+        point = half_extents == (0.0, 0.0)  # a point contact: its CoP is the point, no edge to tip over
         lifted = float(force[2]) < self.min_normal_force
+        cop = np.zeros(2) if point and not lifted else cop_in_surface(force, torque)
         margin = -float(max(half_extents)) if lifted else cop_margin(cop, half_extents)
         ratio = float("inf") if lifted else friction_ratio(force)
         if t >= self.settle_time:
@@ -126,7 +128,7 @@ class Metrics:
                 s.friction_ratio_max_loaded = max(s.friction_ratio_max_loaded, ratio)
             s.normal_force_sum += float(force[2])
             s.lifted_ticks += int(lifted)
-            s.edge_ticks += int(not lifted and margin < EDGE_BAND)
+            s.edge_ticks += int(not lifted and not point and margin < EDGE_BAND)
         return ContactSample(cop, margin, ratio, float(force[2]))
 
     def timing(self, sim_time: float) -> dict[str, Any]:

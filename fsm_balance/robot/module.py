@@ -29,7 +29,7 @@ from types import ModuleType
 
 import numpy as np
 
-from fsm_balance.config.strict import NameContext, Vec3, build, check, non_negative, positive
+from fsm_balance.config.strict import NameContext, Vec3, build, check, non_negative
 from fsm_balance.config.yaml_io import load_yaml
 from fsm_balance.errors import Mark, RobotModuleError, UnknownNameError
 from fsm_balance.robot import example_robot_data
@@ -65,12 +65,21 @@ class PathSource:
 
 @dataclass(frozen=True)
 class SurfaceConfig:
-    """A planar contact surface: frame on ``body`` (z = outward normal) and its rectangle."""
+    """A contact surface: frame on ``body`` (z = outward normal) and its rectangle.
+
+    ``size: [0, 0]`` is a **point contact** (a quadruped's foot): it transmits a force and no
+    moment, so the QP's wrench has zero moment (the CoP rows of a zero rectangle), the MuJoCo
+    collision geom is a small sphere, and its CoP is the point itself."""
 
     body: str
-    size: tuple[float, float] = field(metadata=check(positive))  # [m] length along x, width along y
+    size: tuple[float, float] = field(metadata=check(non_negative))  # [m] length along x, width along y; [0, 0]: a point
     position: Vec3 = (0.0, 0.0, 0.0)  # [m] in the body frame
     rpy: Vec3 = (0.0, 0.0, 0.0)  # [rad] roll-pitch-yaw of the surface frame in the body frame
+
+    def __check__(self) -> list[tuple[str, str]]:
+        if (self.size[0] > 0.0) != (self.size[1] > 0.0):
+            return [("size", "give a rectangle (both > 0) or a point ([0, 0])")]
+        return []
 
 
 @dataclass(frozen=True)
@@ -167,6 +176,11 @@ class Surface:
     rotation: np.ndarray  # (3,3) body <- surface
     translation: np.ndarray  # (3,) [m] in the body frame
     size: tuple[float, float]  # [m]
+
+    @property
+    def point(self) -> bool:
+        """A point contact (size [0, 0]): a force, no moment."""
+        return self.size == (0.0, 0.0)
 
     @property
     def half_extents(self) -> tuple[float, float]:

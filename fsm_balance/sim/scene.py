@@ -8,7 +8,9 @@ What is built and why:
   frame. MuJoCo couples the ``<mimic>`` joints with equality constraints; only non-mimic
   joints get an actuator.
 - Collision: one thin box per module surface (soles, palms), inside its body with its outer
-  face on the surface plane. Robot geoms have ``contype=1, conaffinity=0``, environment geoms
+  face on the surface plane; a point surface (size [0, 0], a quadruped's foot) gets a sphere of
+  diameter ``ROBOT_GEOM_THICKNESS`` touching the plane at the surface origin (one contact point,
+  condim 3: no moment, so a pad's hinge springs do not act through it). Robot geoms have ``contype=1, conaffinity=0``, environment geoms
   ``contype=0, conaffinity=1``: robot–environment pairs collide, robot–robot and
   environment–environment pairs never do.
 - Actuators: one per non-mimic joint, ``force = ctrl - kp q - kv qdot`` (gain 1, affine bias).
@@ -42,7 +44,7 @@ from fsm_balance.sim.config import (
 
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 0
 ENV_CONTYPE, ENV_CONAFFINITY = 0, 1
-ROBOT_GEOM_THICKNESS = 0.01  # [m] depth of the sole/palm collision boxes
+ROBOT_GEOM_THICKNESS = 0.01  # [m] depth of the sole/palm collision boxes, diameter of a point surface's sphere
 FLOOR_PAD_MARGIN = 0.03  # [m] a foot pad exceeds the sole rectangle by this on each side
 PAD_JOINT_AXES = ("x", "y", "z")
 FREEJOINT_NAME = "root_freejoint"
@@ -289,8 +291,8 @@ def _robot_spec(module: RobotModule, sim: SimulationConfig) -> tuple[mujoco.MjSp
         sx, sy = s.size
         side = inward_sign(s)
         body.add_geom(
-            name=f"{sname}_geom", type=mujoco.mjtGeom.mjGEOM_BOX,
-            size=[sx / 2.0, sy / 2.0, ROBOT_GEOM_THICKNESS / 2.0],
+            name=f"{sname}_geom", type=mujoco.mjtGeom.mjGEOM_SPHERE if s.point else mujoco.mjtGeom.mjGEOM_BOX,
+            size=[ROBOT_GEOM_THICKNESS / 2.0] * 3 if s.point else [sx / 2.0, sy / 2.0, ROBOT_GEOM_THICKNESS / 2.0],
             pos=list(s.translation + s.rotation @ np.array([0.0, 0.0, side * ROBOT_GEOM_THICKNESS / 2.0])), quat=quat,
             contype=ROBOT_CONTYPE, conaffinity=ROBOT_CONAFFINITY, condim=3, friction=[0.0, 0.0, 0.0],
             solref=solref, mass=0.0, density=0.0, rgba=[0.2, 0.4, 0.9, 0.8],

@@ -1,0 +1,45 @@
+# yaml-language-server: $schema=./scenario.schema.json
+# Unitree Go2 on four point feet on compliant pads: HalfSitting (the SRDF's standing stance), then
+# the compliant balance on the 4-contact reduced model (each foot a point: a 3-D force, no moment,
+# Ktp = Ktd = 0), pushes at the trunk in x, y and yaw (a torque), then a scripted contact sequence:
+# lift the front-left foot (RemoveContact), balance on three, put it back (AddContact).
+#   fsm-balance run configs/quadruped_standing.yaml
+#   fsm-balance run configs/quadruped_standing.yaml --set states.Balance.base=Stand   # servo-only stance
+robot: go2
+timestep: 0.005                 # [s] control period
+simulation:
+  timestep: 0.001               # [s]
+  control_mode: position        # or torque
+environment:
+  floor:                        # one pad under each foot (6 cm square); a point foot (a sphere) does
+    type: pads                  # not feel the pads' angular springs
+    linear_stiffness: 5.0e3     # [N/m] ~8 mm under a foot's 40 N
+    linear_damping: 100.0       # [N.s/m]
+    angular_stiffness: 50.0     # [N.m/rad] holds the pad itself only
+    angular_damping: 0.5        # [N.m.s/rad]
+contacts:
+  - {robot_surface: FrontLeftFoot, env_surface: floor}
+  - {robot_surface: FrontRightFoot, env_surface: floor}
+  - {robot_surface: RearLeftFoot, env_surface: floor}
+  - {robot_surface: RearRightFoot, env_surface: floor}
+perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 m above the feet)
+  - {at: 3.0, body: base, force: [60.0, 0.0, 0.0], duration: 0.1}
+  - {at: 5.0, body: base, force: [0.0, 60.0, 0.0], duration: 0.1}
+  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 10.0], duration: 0.1}
+states:
+  Stand:
+    base: HalfSitting
+    completion: {timeout: 0.5}
+  Balance:
+    base: CompliantBalance
+    # the belief: the pads' linear springs; a point has no angular stiffness
+    model: {Kfp: 5.0e3, Kfd: 100.0, Ktp: 0.0, Ktd: 0.0}
+    Q:
+      # contact rotation: with Ktp = Ktd = 0 it moves no force (isotropic Kfp), so it is left
+      # almost free (a small weight keeps the Riccati equation well posed); the task drops the
+      # angular inputs (dimWeight 0 on a point contact's rotation rows)
+      contact: {orientation: 1.0, angular_velocity: 1.0}
+    duration: 12.0
+init: Stand
+transitions:
+  - [Stand, OK, Balance, Auto]
