@@ -23,14 +23,18 @@ contacts:
   - {robot_surface: RearLeftFoot, env_surface: floor}
   - {robot_surface: RearRightFoot, env_surface: floor}
 perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 m above the feet)
-  - {at: 3.0, body: base, force: [60.0, 0.0, 0.0], duration: 0.1}
-  - {at: 5.0, body: base, force: [0.0, 60.0, 0.0], duration: 0.1}
-  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 10.0], duration: 0.1}
+  # Single-push limits (position mode, coarse bisection: 60/100/130/160/200/400 N, 30/80/150 N.m):
+  # HalfSitting alone survives +x 130 N and falls at 160 N; this controller survives +x 160 N and
+  # falls at 200 N. In +y both survive 160 N and fall at 200 N; in yaw both survive 80 N.m and
+  # fall at 150 N.m. So of these pushes only +x exceeds the servo-only stance.
+  - {at: 3.0, body: base, force: [160.0, 0.0, 0.0], duration: 0.1}
+  - {at: 5.0, body: base, force: [0.0, 130.0, 0.0], duration: 0.1}
+  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 80.0], duration: 0.1}
 states:
   Stand:
     base: HalfSitting
     completion: {timeout: 0.5}
-  Balance:
+  Compliant:
     base: CompliantBalance
     # the belief: the pads' linear springs; a point has no angular stiffness
     model: {Kfp: 5.0e3, Kfd: 100.0, Ktp: 0.0, Ktd: 0.0}
@@ -39,7 +43,8 @@ states:
       # almost free (a small weight keeps the Riccati equation well posed); the task drops the
       # angular inputs (dimWeight 0 on a point contact's rotation rows)
       contact: {orientation: 1.0, angular_velocity: 1.0}
-    duration: 12.0
+  Balance:                      # the controller the FSM runs: --set states.Balance.base=Stand swaps it
+    base: Compliant
 init: Stand
 transitions:
   - [Stand, OK, Balance, Auto]

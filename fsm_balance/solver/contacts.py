@@ -13,7 +13,9 @@ the environment exerts on the robot at the surface origin, in the surface frame 
 contract), constrained by its ``friction``, ``min_force`` and (with ``cop``) its rectangle
 ``size`` (:class:`fsm_balance.solver.limits.ContactWrenchLimit`). Forces act even on ``dof`` = 0
 axes: a contact with dof all zeros has no kinematic constraint but still pushes (compliant
-contacts whose motion is commanded by acceleration tasks, thesis §3.3.2). A contact given a ``measured_wrench`` has no
+contacts whose motion is commanded by acceleration tasks, thesis §3.3.2). A ``point`` contact
+(a quadruped's foot) never constrains its rotation (dof rx, ry, rz forced to 0: a point holds a
+position, and a 3-joint leg could not also hold the foot's orientation) and exerts no moment. A contact given a ``measured_wrench`` has no
 wrench variable: the measured wrench enters the floating-base equation as a known external
 force (eq. 3.16's F_B from the F/T sensors), which is what a compliant contact really applies.
 """
@@ -55,12 +57,15 @@ class Contact:
     stiffness: float = 0.0  # [1/s^2]
     damping: float = 0.0  # [1/s]
     measured_wrench: Array | None = None  # (6,) torque mode: known wrench (surface frame) instead of a variable
+    point: bool = False  # a point contact: rotation never constrained, zero moment (wrench cone of a zero rectangle)
 
     def __post_init__(self) -> None:
         if len(self.dof) != 6 or _binary_dof(tuple(float(d) for d in self.dof)):
             raise SolverError(f"contact '{self.surface}': dof must be six 0/1 entries (rx, ry, rz, x, y, z)")
         if not self.friction > 0.0:
             raise SolverError(f"contact '{self.surface}': friction must be > 0")
+        if self.point:
+            self.dof = (0.0, 0.0, 0.0, *self.dof[3:])
         d = np.asarray(self.dof, dtype=float)
         self._mask = np.concatenate([d[3:], d[:3]]) > 0.5  # rows (x, y, z, rx, ry, rz)
         self._local_tick: tuple[int, int] = (0, -1)
@@ -68,9 +73,12 @@ class Contact:
 
     @classmethod
     def at_current_pose(cls, model: RobotModel, surface: str, **kwargs: object) -> Contact:
-        """A contact holding ``surface`` where it is now, rectangle from the robot module."""
+        """A contact holding ``surface`` where it is now, rectangle from the robot module; a point
+        surface (size [0, 0]) makes a ``point`` contact."""
         R, p = model.frame_pose(surface)
         kwargs.setdefault("size", model.module.surfaces[surface].size)
+        if model.module.surfaces[surface].point:
+            kwargs["point"] = True
         return cls(surface=surface, rotation=R, position=p, **kwargs)  # type: ignore[arg-type]
 
     @property

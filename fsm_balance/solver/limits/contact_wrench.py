@@ -4,7 +4,8 @@ On the contact's surface-frame wrench variable f = (force, torque) [N, N.m] (the
 the robot, about the surface origin): ``f_z ≥ min_force``, the inscribed friction pyramid
 ``|f_x|, |f_y| ≤ (μ/√2) f_z`` and, when the contact has ``cop``, the CoP inside the surface
 rectangle ``|τ_x| ≤ (W/2) f_z``, ``|τ_y| ≤ (L/2) f_z`` — :func:`fsm_balance.mechanics.wrench_cone`'s
-rows, in its order.
+rows, in its order. A point contact (``Contact.point``) gets a zero rectangle and the yaw rows:
+its moment is zero, a force only.
 """
 
 from __future__ import annotations
@@ -29,7 +30,9 @@ class ContactWrenchLimit:
     @classmethod
     def of(cls, contact: Contact) -> ContactWrenchLimit:
         half_extents = None
-        if contact.cop:
+        if contact.point:
+            half_extents = (0.0, 0.0)  # a point: the CoP rows of a zero rectangle, no moment
+        elif contact.cop:
             half_extents = (0.5 * contact.size[0], 0.5 * contact.size[1])
             if half_extents[0] <= 0.0 or half_extents[1] <= 0.0:
                 raise SolverError(f"contact '{contact.surface}': CoP constraints need a positive size, got {contact.size}")
@@ -37,5 +40,6 @@ class ContactWrenchLimit:
 
     def constraint(self) -> Constraint:
         """``G f ≤ h`` on the contact's 6 wrench variables."""
-        G, h = wrench_cone(friction=self.friction, half_extents=self.half_extents, min_force=self.min_force)
+        point = self.half_extents == (0.0, 0.0)  # its yaw rows make τ_z = 0 too
+        G, h = wrench_cone(friction=self.friction, half_extents=self.half_extents, min_force=self.min_force, yaw=point)
         return Constraint(G, h)
