@@ -230,13 +230,23 @@ class PlacoBackend:
             sub.kd = 0.0
         binding = _ContactBinding(frame)
         if self.torque_mode:
-            c = s.add_planar_contact(frame)
+            c = self._wrench_contact(frame, contact)
             self._configure_contact(c, contact)
             binding.contact = c
         self._contacts[contact.surface] = binding
 
+    def _wrench_contact(self, frame: Any, contact: Contact) -> Any:
+        """A PlaCo unilateral point contact (a force, no moment) for a ``point`` contact, else a planar one."""
+        if contact.point:
+            return self.solver.add_unilateral_point_contact(frame.position())
+        return self.solver.add_planar_contact(frame)
+
     def _configure_contact(self, c: Any, contact: Contact) -> None:
         c.mu = contact.friction / math.sqrt(2.0)
+        if contact.point:  # its friction cone about the surface normal
+            c.R_world_surface = self.model.frame_pose(contact.surface)[0]
+            c.weight_forces = self.config.force_regularization
+            return
         c.length = contact.size[0] if contact.cop else 1e3
         c.width = contact.size[1] if contact.cop else 1e3
         c.weight_forces = self.config.force_regularization
@@ -276,7 +286,7 @@ class PlacoBackend:
             if measured:
                 binding.contact = self.solver.add_external_wrench_contact(contact.surface, "local")
             else:
-                binding.contact = self.solver.add_planar_contact(binding.frame_task)
+                binding.contact = self._wrench_contact(binding.frame_task, contact)
             binding.external = measured
         if measured:
             binding.contact.w_ext = np.asarray(contact.measured_wrench, dtype=float)
@@ -302,7 +312,12 @@ class PlacoBackend:
         qdd = np.array(result.qdd, dtype=float)
         if not self.torque_mode:
             return qdd, None, None
-        wrenches = {
-            c.surface: np.array(self._contacts[c.surface].contact.wrench, dtype=float).reshape(6) for c in contacts
-        }
+        wrenches = {c.surface: self._surface_wrench(c) for c in contacts}
         return qdd, np.array(result.tau, dtype=float)[6:], wrenches
+
+    def _surface_wrench(self, contact: Contact) -> Array:
+        """(6,) the contact's wrench in the surface frame; a PlaCo point contact's is a world force."""
+        w = np.array(self._contacts[contact.surface].contact.wrench, dtype=float)
+        if w.shape == (3,):
+            return np.concatenate([self.model.frame_pose(contact.surface)[0].T @ w, np.zeros(3)])
+        return w.reshape(6)
