@@ -45,6 +45,29 @@ states:
       contact: {orientation: 1.0, angular_velocity: 1.0}
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Stand swaps it
     base: Compliant
+  Wait: {base: Pause, duration: 6.0}   # the three pushes
+  Dwell: {base: Pause, duration: 2.0}
+  # the CoM over the centroid of the three feet that stay (on the FR-RL diagonal it would tip)
+  Shift:
+    base: MetaTasks
+    tasks:
+      com: {type: com, above: [FrontRightFoot, RearLeftFoot, RearRightFoot], weight: 1.0e4, stiffness: 10.0,
+            completion: {eval: 0.005}}
+  # the balance follows the contact set: each change re-captures its reference (3 then 4 feet)
+  Lift: {base: RemoveContact, surface: FrontLeftFoot, distance: 0.03, velocity: 0.03, task: {weight: 1.0e4}}
+  Land: {base: AddContact, surface: FrontLeftFoot, env_surface: floor, velocity: 0.03, force: 10.0, distance: 0.06,
+         cop_admittance: 0.0}         # a point has no CoP to level
+  Sequence:
+    base: Meta
+    transitions:
+      - [Wait, OK, Shift, Auto]
+      - [Shift, OK, Lift, Auto]
+      - [Lift, OK, Dwell, Auto]
+      - [Dwell, OK, Land, Auto]
+    init: Wait
+  Together:                     # Sequence first: a contact it adds is balanced in the same tick
+    base: Parallel
+    states: [Sequence, Balance]
 init: Stand
 transitions:
-  - [Stand, OK, Balance, Auto]
+  - [Stand, OK, Together, Auto]

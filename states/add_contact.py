@@ -153,6 +153,7 @@ class AddContact(State):
             raise RuntimeFault(f"{self.name}: no force measurement on surface '{cfg.surface}' (its sensor gave no sample)")
         self.task = self.add_task(ctl, ctl.new_task("surface_transform", f"{self.name}_approach", {
             "surface": cfg.surface, "env_surface": cfg.env_surface, "weight": cfg.task.weight, "stiffness": cfg.task.stiffness,
+            **({"dimWeight": [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]} if ctl.module.surfaces[cfg.surface].point else {}),  # a point: position only
             **({"damping": cfg.task.damping} if cfg.task.damping is not None else {})}))
         t0, R0 = self.task.offset_of_current_pose()
         self.start_offset = t0.copy()  # [m] env frame

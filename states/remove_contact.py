@@ -111,6 +111,7 @@ class RemoveContact(State):
             raise RuntimeFault(f"{self.name}: no force measurement on surface '{cfg.surface}' (its sensor gave no sample)")
         self.task = self.add_task(ctl, ctl.new_task("surface_transform", f"{self.name}_lift", {
             "surface": cfg.surface, "env_surface": self.spec.env_surface, "weight": cfg.task.weight,
+            **({"dimWeight": [1.0, 1.0, 1.0, 0.0, 0.0, 0.0]} if ctl.module.surfaces[cfg.surface].point else {}),  # a point: position only
             "stiffness": cfg.task.stiffness, **({"damping": cfg.task.damping} if cfg.task.damping is not None else {})}))
         self.offset, self.rotation = self.task.offset_of_current_pose()  # [m], env <- surface
         self.task.set_offset(self.offset, self.rotation)
