@@ -26,10 +26,11 @@ perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 
   # Single-push limits (position mode, coarse bisection: 60/100/130/160/200/400 N, 30/80/150 N.m):
   # HalfSitting alone survives +x 130 N and falls at 160 N; this controller survives +x 160 N and
   # falls at 200 N. In +y both survive 160 N and fall at 200 N; in yaw both survive 80 N.m and
-  # fall at 150 N.m. So of these pushes only +x exceeds the servo-only stance.
+  # fall at 150 N.m (80 N.m leaves the CoM 0.2 m off: the feet slide). So of these pushes only +x
+  # exceeds the servo-only stance.
   - {at: 3.0, body: base, force: [160.0, 0.0, 0.0], duration: 0.1}
   - {at: 5.0, body: base, force: [0.0, 130.0, 0.0], duration: 0.1}
-  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 80.0], duration: 0.1}
+  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 30.0], duration: 0.1}
 states:
   Stand:
     base: HalfSitting
@@ -47,12 +48,6 @@ states:
     base: Compliant
   Wait: {base: Pause, duration: 6.0}   # the three pushes
   Dwell: {base: Pause, duration: 2.0}
-  # the CoM over the centroid of the three feet that stay (on the FR-RL diagonal it would tip)
-  Shift:
-    base: MetaTasks
-    tasks:
-      com: {type: com, above: [FrontRightFoot, RearLeftFoot, RearRightFoot], weight: 1.0e4, stiffness: 10.0,
-            completion: {eval: 0.005}}
   # the balance follows the contact set: each change re-captures its reference (3 then 4 feet)
   Lift: {base: RemoveContact, surface: FrontLeftFoot, distance: 0.03, velocity: 0.03, task: {weight: 1.0e4}}
   Land: {base: AddContact, surface: FrontLeftFoot, env_surface: floor, velocity: 0.03, force: 10.0, distance: 0.06,
@@ -60,8 +55,7 @@ states:
   Sequence:
     base: Meta
     transitions:
-      - [Wait, OK, Shift, Auto]
-      - [Shift, OK, Lift, Auto]
+      - [Wait, OK, Lift, Auto]
       - [Lift, OK, Dwell, Auto]
       - [Dwell, OK, Land, Auto]
     init: Wait

@@ -30,6 +30,9 @@ imu_body: base     # the trunk, the floating base (the URDF's imu link is fixed 
 torso_body: base   # the trunk: pushes are applied here
 feet: [FrontLeftFoot, FrontRightFoot, RearLeftFoot, RearRightFoot]
 
+# MuJoCo position servos (control_mode: position): kp 200 / kv 5 stand the SRDF stance on a rigid
+# floor and on the quadruped_standing pads, no foot lifted (tests/robots/test_go2.py); the calf's
+# effort limit is 45.4 N.m, the hip's and thigh's 23.7 N.m.
 servo:
   kp: 200.0      # [N.m/rad]
   kv: 5.0        # [N.m.s/rad]
