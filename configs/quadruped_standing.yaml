@@ -5,6 +5,9 @@
 # lift the front-left foot (RemoveContact), balance on three, put it back (AddContact).
 #   fsm-balance run configs/quadruped_standing.yaml
 #   fsm-balance run configs/quadruped_standing.yaml --set states.Balance.base=Stand   # servo-only stance
+# Measured (16 s, position mode): no fall; CoM peaks 103 / 70 / 45 mm for the three pushes (none
+# settles to 3 mm within its window); the balance captures 4, then 3, then 4 feet. The servo-only
+# stance falls at the +x push. Torque mode survives the +x push and falls after the +y one.
 robot: go2
 timestep: 0.005                 # [s] control period
 simulation:

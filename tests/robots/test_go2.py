@@ -129,5 +129,16 @@ def test_quadruped_standing_first_push(tmp_path: Path) -> None:
     """The compliant balance captures on four point feet and survives the +x push at 3 s."""
     s = _run(tmp_path, ROOT / "configs/quadruped_standing.yaml", 4.5)
     assert s["fell"] is False and s["qp_failures"] == 0
-    assert s["states_visited"] == ["Stand", "Balance"] and s["pushes"] == 1
+    assert "Balance" in s["states_visited"] and s["pushes"] == 1
     assert s["extra"]["balance"]["contacts"] == list(FEET)
+
+
+@requires_go2
+@pytest.mark.slow
+def test_quadruped_contact_sequence(tmp_path: Path) -> None:
+    """Lift the front-left foot, balance on three, put it back: the balance re-captures 4 → 3 → 4 feet."""
+    s = _run(tmp_path, ROOT / "configs/quadruped_standing.yaml", 16.0)
+    assert s["fell"] is False and s["qp_failures"] == 0
+    assert s["states_visited"][-3:] == ["Lift", "Dwell", "Land"]
+    assert s["extra"]["balance"]["captures"] == 3
+    assert sorted(s["extra"]["balance"]["contacts"]) == sorted(FEET)
