@@ -1,0 +1,70 @@
+# yaml-language-server: $schema=./scenario.schema.json
+# Unitree Go2 on four point feet on compliant pads: HalfSitting (the SRDF's standing stance), then
+# the compliant balance on the 4-contact reduced model (each foot a point: a 3-D force, no moment,
+# Ktp = Ktd = 0), pushes at the trunk in x, y and yaw (a torque), then a scripted contact sequence:
+# lift the front-left foot (RemoveContact), balance on three, put it back (AddContact).
+#   fsm-balance run configs/quadruped_standing.yaml
+#   fsm-balance run configs/quadruped_standing.yaml --set states.Balance.base=Stand   # servo-only stance
+# Measured (16 s, position mode): no fall; CoM peaks 103 / 70 / 45 mm for the three pushes (none
+# settles to 3 mm within its window); the balance captures 4, then 3, then 4 feet. The servo-only
+# stance falls at the +x push. Torque mode survives the +x push and falls after the +y one.
+robot: go2
+timestep: 0.005                 # [s] control period
+simulation:
+  timestep: 0.001               # [s]
+  control_mode: position        # or torque
+environment:
+  floor:                        # one pad under each foot (6 cm square); a point foot (a sphere) does
+    type: pads                  # not feel the pads' angular springs
+    linear_stiffness: 5.0e3     # [N/m] ~8 mm under a foot's 40 N
+    linear_damping: 100.0       # [N.s/m]
+    angular_stiffness: 50.0     # [N.m/rad] holds the pad itself only
+    angular_damping: 0.5        # [N.m.s/rad]
+contacts:
+  - {robot_surface: FrontLeftFoot, env_surface: floor}
+  - {robot_surface: FrontRightFoot, env_surface: floor}
+  - {robot_surface: RearLeftFoot, env_surface: floor}
+  - {robot_surface: RearRightFoot, env_surface: floor}
+perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 m above the feet)
+  # Single-push limits (position mode, coarse bisection: 60/100/130/160/200/400 N, 30/80/150 N.m):
+  # HalfSitting alone survives +x 130 N and falls at 160 N; this controller survives +x 160 N and
+  # falls at 200 N. In +y both survive 160 N and fall at 200 N; in yaw both survive 80 N.m and
+  # fall at 150 N.m (80 N.m leaves the CoM 0.2 m off: the feet slide). So of these pushes only +x
+  # exceeds the servo-only stance.
+  - {at: 3.0, body: base, force: [160.0, 0.0, 0.0], duration: 0.1}
+  - {at: 5.0, body: base, force: [0.0, 130.0, 0.0], duration: 0.1}
+  - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 30.0], duration: 0.1}
+states:
+  Stand:
+    base: HalfSitting
+    completion: {timeout: 0.5}
+  Compliant:
+    base: CompliantBalance
+    # the belief: the pads' linear springs; a point has no angular stiffness
+    model: {Kfp: 5.0e3, Kfd: 100.0, Ktp: 0.0, Ktd: 0.0}
+    Q:
+      # contact rotation: with Ktp = Ktd = 0 it moves no force (isotropic Kfp), so it is left
+      # almost free (a small weight keeps the Riccati equation well posed); the task drops the
+      # angular inputs (dimWeight 0 on a point contact's rotation rows)
+      contact: {orientation: 1.0, angular_velocity: 1.0}
+  Balance:                      # the controller the FSM runs: --set states.Balance.base=Stand swaps it
+    base: Compliant
+  Wait: {base: Pause, duration: 6.0}   # the three pushes
+  Dwell: {base: Pause, duration: 2.0}
+  # the balance follows the contact set: each change re-captures its reference (3 then 4 feet)
+  Lift: {base: RemoveContact, surface: FrontLeftFoot, distance: 0.03, velocity: 0.03, task: {weight: 1.0e4}}
+  Land: {base: AddContact, surface: FrontLeftFoot, env_surface: floor, velocity: 0.03, force: 10.0, distance: 0.06,
+         cop_admittance: 0.0}         # a point has no CoP to level
+  Sequence:
+    base: Meta
+    transitions:
+      - [Wait, OK, Lift, Auto]
+      - [Lift, OK, Dwell, Auto]
+      - [Dwell, OK, Land, Auto]
+    init: Wait
+  Together:                     # Sequence first: a contact it adds is balanced in the same tick
+    base: Parallel
+    states: [Sequence, Balance]
+init: Stand
+transitions:
+  - [Stand, OK, Together, Auto]
