@@ -60,7 +60,6 @@ YAML::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -69,6 +68,7 @@ from fsm_balance.balance.estimation import approach_key
 from fsm_balance.compliance.estimator_approach import first_estimate_from_approach
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError, RuntimeFault
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
@@ -143,7 +143,7 @@ class AddContact(State):
                               "give one in the robot module or set force: null",
                               mark=definition.raw.mark_of("force"), path=f"states.{definition.name}.force")
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         cfg = self.config
         ctl.logger.add(self, f"add_contact/{cfg.surface}/force", lambda: self.normal_force(ctl), unit="N")  # measured normal force
         self.spec = ContactSpec(robot_surface=cfg.surface, env_surface=cfg.env_surface, dof=cfg.dof, friction=cfg.friction)
@@ -176,12 +176,12 @@ class AddContact(State):
         ctl.fsm_event("add_contact_start", {"state": self.name, "surface": cfg.surface, "env_surface": cfg.env_surface,
                                             "gap": float(t0[2])})
 
-    def normal_force(self, ctl: Any) -> float | None:
+    def normal_force(self, ctl: Ctl) -> float | None:
         """Measured normal force [N] on the surface (environment on robot, > 0 pushing)."""
         w = ctl.measured_wrench(self.config.surface)
         return None if w is None else float(w[0][2])
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         cfg = self.config
         self.elapsed += ctl.dt
         if self.phase == "done":
@@ -245,7 +245,7 @@ class AddContact(State):
                 return True
         return False
 
-    def _measured_stiffness(self, ctl: Any) -> float | None:
+    def _measured_stiffness(self, ctl: Ctl) -> float | None:
         """The approach's force-vs-penetration slope [N/m] into ``ctl.datastore`` (module docstring)."""
         if not self.touch:
             return None
@@ -256,7 +256,7 @@ class AddContact(State):
         ctl.datastore[approach_key(self.config.surface)] = estimate
         return estimate.value
 
-    def _levelled(self, ctl: Any) -> bool:
+    def _levelled(self, ctl: Ctl) -> bool:
         """One CoP-admittance step; True once the CoP is inside the tolerance rectangle."""
         cfg = self.config
         w = ctl.measured_wrench(cfg.surface)
@@ -274,7 +274,7 @@ class AddContact(State):
         self.task.set_offset(rotation=self.rotation)
         return False
 
-    def _resume(self, ctl: Any, fz: float) -> None:
+    def _resume(self, ctl: Ctl, fz: float) -> None:
         """The force fell back once the surface stopped (a damping transient, a bounce): approach on."""
         self.base_travel = float(self.start_offset[2] - self.task.offset_translation[2])
         self.segment_time = 0.0
@@ -283,7 +283,7 @@ class AddContact(State):
         self.reason = ""
         ctl.fsm_event("add_contact_resume", {"state": self.name, "surface": self.config.surface, "force": fz})
 
-    def _stop(self, ctl: Any, reason: str) -> None:
+    def _stop(self, ctl: Ctl, reason: str) -> None:
         """Freeze the target at the surface's current pose (normal offset), zero velocity."""
         self.reason = reason
         self.phase = "stop"

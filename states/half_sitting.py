@@ -10,11 +10,11 @@ tasks alive until the run ends.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.criteria import CompletionConfig
 from fsm_balance.fsm.posture import PostureStateConfig, PostureTargetState
 
@@ -37,10 +37,10 @@ class HalfSitting(PostureTargetState):
 
     Config = HalfSittingConfig
 
-    def posture_target(self, ctl: Any) -> dict[str, float]:
+    def posture_target(self, ctl: Ctl) -> dict[str, float]:
         return ctl.robot.half_sitting_posture()  # mc_rtc stance, ankles levelled
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         super().start(ctl)
         self.com_task = None
         if self.config.com is not None:

@@ -3,8 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, Literal
+from typing import Literal
 
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.state import State, StateConfig
 
 
@@ -20,11 +21,11 @@ class Message(State):
 
     Config = MessageConfig
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         prefix = self.config.prefix or self.name
         ctl.message(self.config.log, f"[{prefix}] {self.config.message}")
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         self.output("OK")
         return True
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fsm_balance.config.strict import key
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.fsm.loader import check_init, parse_transitions
 from fsm_balance.fsm.state import State, StateConfig
@@ -38,7 +39,7 @@ class Meta(State):
         for inner, override in overrides.items():
             library.configured(inner, override)
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         raw = self.raw
         transitions = parse_transitions(raw.get("transitions"), self.library, mark=raw.mark_of("transitions"))
         init = check_init(self.config.init, transitions, self.library, mark=raw.mark_of("init"))
@@ -55,18 +56,18 @@ class Meta(State):
         ctl.register_executor(self.executor)
         self.executor.run(ctl, keep_state=True)
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         self.executor.run(ctl, keep_state=True)
         if self.executor.complete:
             self.output(self.executor.state_output)
             return True
         return False
 
-    def stop(self, ctl: Any) -> None:
+    def stop(self, ctl: Ctl) -> None:
         if self.executor.state is not None:
             self.executor.state.stop(ctl)
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         self.executor.teardown(ctl)
         ctl.unregister_executor(self.executor)
 

@@ -10,6 +10,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from fsm_balance.config.strict import check, key, ref, ref_keys
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.state import State, StateConfig
 
 
@@ -48,7 +49,7 @@ class Parallel(State):
         for inner, override in (definition.raw.get("configs") or {}).items():
             library.configured(inner, override)
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         self.time = 0.0  # [s]
         self.children = [_Delayed(n, self.config.delays.get(n, 0.0)) for n in self.config.states]
         self._finished_first = False
@@ -56,13 +57,13 @@ class Parallel(State):
             if child.delay == 0.0:
                 self._create(ctl, child)
 
-    def _create(self, ctl: Any, child: _Delayed) -> None:
+    def _create(self, ctl: Ctl, child: _Delayed) -> None:
         override = (self.raw.get("configs") or {}).get(child.name)
         child.state = self.library.create(child.name, override)
         ctl.fsm_event("start", {"state": child.name, "fsm": self.name})
         child.state._start(ctl)
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         all_done = True
         for child in self.children:
             if child.state is None:
@@ -83,12 +84,12 @@ class Parallel(State):
             self.output(out or "OK")
         return all_done
 
-    def stop(self, ctl: Any) -> None:
+    def stop(self, ctl: Ctl) -> None:
         for child in self.children:
             if child.state is not None:
                 child.state.stop(ctl)
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         for child in self.children:
             if child.state is not None:
                 child.state._teardown(ctl)

@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from fsm_balance.config.strict import check, non_negative
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.state import State, StateConfig
 
 
@@ -19,10 +19,10 @@ class Pause(State):
 
     Config = PauseConfig
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         self.elapsed = 0.0  # [s]
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         self.elapsed += ctl.dt
         if self.elapsed >= self.config.duration - 1e-9:
             self.output("OK")

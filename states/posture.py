@@ -3,9 +3,9 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from fsm_balance.config.strict import ref_keys
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.posture import PostureStateConfig, PostureTargetState
 
 
@@ -19,7 +19,7 @@ class Posture(PostureTargetState):
 
     Config = PostureConfig
 
-    def posture_target(self, ctl: Any) -> dict[str, float]:
+    def posture_target(self, ctl: Ctl) -> dict[str, float]:
         return dict(self.config.target)
 
 

@@ -35,12 +35,12 @@ YAML::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError, RuntimeFault
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.state import State, StateConfig
@@ -94,7 +94,7 @@ class RemoveContact(State):
                               "give one in the robot module or set force: null",
                               mark=definition.raw.mark_of("force"), path=f"states.{definition.name}.force")
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         cfg = self.config
         ctl.logger.add(self, f"remove_contact/{cfg.surface}/force", lambda: self.normal_force(ctl), unit="N")  # measured normal force
         self.elapsed = 0.0  # [s] in the current phase
@@ -123,7 +123,7 @@ class RemoveContact(State):
         ctl.fsm_event("remove_contact_start", {"state": self.name, "surface": cfg.surface, "env_surface": self.spec.env_surface,
                                                "force": self.normal_force(ctl)})
 
-    def normal_force(self, ctl: Any) -> float | None:
+    def normal_force(self, ctl: Ctl) -> float | None:
         """Measured normal force [N] on the surface (environment on robot, > 0 pushing)."""
         w = ctl.measured_wrench(self.config.surface)
         return None if w is None else float(w[0][2])
@@ -135,7 +135,7 @@ class RemoveContact(State):
         self.task.set_target_velocity(np.concatenate([speed * self.task.normal, np.zeros(3)]))
         return travel
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         cfg = self.config
         if self.phase == "done":
             return True

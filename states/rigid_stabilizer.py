@@ -31,7 +31,15 @@ from typing import Any, Literal
 
 import numpy as np
 
-from fsm_balance.balance import CoMCommand, DCMFeedback, Distribution, FootContact, desired_force, distribute_wrench, force_difference
+from fsm_balance.balance import (
+    CoMCommand,
+    DCMFeedback,
+    Distribution,
+    FootContact,
+    desired_force,
+    distribute_wrench,
+    force_difference,
+)
 from fsm_balance.balance.driving import check_force_sensors, release, restore
 from fsm_balance.balance.stabilizer_config import (
     DCMTrackingConfig,
@@ -43,6 +51,7 @@ from fsm_balance.balance.stabilizer_config import (
 from fsm_balance.balance.stabilizer_telemetry import register_telemetry
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.state import State, StateConfig
 from fsm_balance.mechanics import Wrench, zmp
 
@@ -82,7 +91,7 @@ class RigidStabilizer(State):
         feet = definition.config.contacts or (tuple(module.config.feet) if module is not None else ())
         check_force_sensors(definition, library, feet, "the stabilizer needs one per foot")
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         cfg = self.config
         self.feet = self._feet(ctl)
         if not self.feet or any(ctl.measured_wrench(s) is None for s in self.feet):
@@ -138,14 +147,14 @@ class RigidStabilizer(State):
         ctl.fsm_event("stabilizer_reference", {"state": self.name, "com": com.tolist(), "omega": self.dcm.omega})
         register_telemetry(self, ctl)
 
-    def _feet(self, ctl: Any) -> tuple[str, ...]:
+    def _feet(self, ctl: Ctl) -> tuple[str, ...]:
         current = [c.robot_surface for c in ctl.contacts.values()]
         if self.config.contacts:
             return tuple(s for s in self.config.contacts if s in current)
         feet = ctl.module.config.feet or current
         return tuple(s for s in current if s in feet)
 
-    def _contact(self, ctl: Any, surface: str) -> FootContact:
+    def _contact(self, ctl: Ctl, surface: str) -> FootContact:
         """The contact of ``surface`` (captured at start from the measured robot), levelled: the sole's
         position and yaw, the floor's roll and pitch (mc_rtc's contact pose)."""
         R, p = ctl.real.frame_pose(surface)
@@ -154,14 +163,14 @@ class RigidStabilizer(State):
         ankle = R.T @ (ctl.real.frame_pose(ctl.module.surfaces[surface].body)[1] - p)  # surface frame
         return FootContact(surface, R_level, p, p + R_level @ ankle, ctl.module.surfaces[surface].half_extents)
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         restore(ctl, self.feet)
         summary = ctl.summary_sections.get("rigid_stabilizer")
         if summary is not None:
             summary["distribution_failures"] = self.distribution_failures
 
     # -- the tick ------------------------------------------------------------------------------
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         cfg = self.config
         self.elapsed += ctl.dt
         self.wrenches = {s: ctl.measured_wrench(s) for s in self.feet}
@@ -193,7 +202,7 @@ class RigidStabilizer(State):
             return True
         return False
 
-    def _foot_force_difference(self, ctl: Any) -> None:
+    def _foot_force_difference(self, ctl: Ctl) -> None:
         self.dfz_error = self.vdc_error = 0.0
         if len(self.feet) != 2 or not self.enabled:
             for task in self.foot_tasks.values():
@@ -209,7 +218,7 @@ class RigidStabilizer(State):
         for task, s, v in ((a, self.feet[0], fd.velocity_a), (b, self.feet[1], fd.velocity_b)):
             task.set_feedforward_velocity(ctl.robot.frame_pose(s)[0].T @ np.array([0.0, 0.0, v]), np.zeros(3))
 
-    def _com_task(self, ctl: Any, com: np.ndarray) -> None:
+    def _com_task(self, ctl: Ctl, com: np.ndarray) -> None:
         cmd = self.com_command
         active = self.config.tasks.com.feedforward and self.enabled
         cmd.update(com, ctl.real.com_velocity(), self.com_acc, self.zmp_distributed, self.dcm.omega, dt=ctl.dt, active=active)

@@ -19,11 +19,12 @@ eq. 5.7–5.8 ask for, and tracks it with stiffness = damping = 0 (the residual 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfig
 
@@ -85,7 +86,7 @@ class ContactAccelerationTask(FrameTask):
     Config: ClassVar[type[TaskConfig]] = ContactAccelerationConfig
     placo_kind: ClassVar[str | None] = "frame"
 
-    def __init__(self, name: str, config: ContactAccelerationConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: ContactAccelerationConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
 
     def set_world_acceleration(self, linear: Array, angular: Array) -> None:

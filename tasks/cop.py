@@ -35,9 +35,9 @@ import pinocchio as pin
 
 from fsm_balance.config.strict import Vec3, check, non_negative
 from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfig
-
 
 DEFAULT_DT = 0.005  # [s] admittance step without a controller (tests, tools)
 
@@ -87,7 +87,7 @@ class CoPTask(FrameTask):
     placo_kind: ClassVar[str | None] = "frame"
     rows: ClassVar[slice] = slice(0, 6)
 
-    def __init__(self, name: str, config: CoPConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: CoPConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         sensed = {fs.surface for fs in model.module.config.force_sensors.values()}
         if self.frame not in sensed:

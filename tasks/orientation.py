@@ -16,11 +16,18 @@ YAML (mc_rtc's OrientationTask spellings)::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import ClassVar
 
 from fsm_balance.config.strict import Vec3
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
-from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfig, rpy_to_matrix
+from fsm_balance.solver.task import (
+    Array,
+    FrameTask,
+    FrameTaskConfig,
+    TaskConfig,
+    rpy_to_matrix,
+)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -35,7 +42,7 @@ class OrientationTask(FrameTask):
     placo_kind: ClassVar[str | None] = "orientation"
     rows: ClassVar[slice] = slice(3, 6)
 
-    def __init__(self, name: str, config: OrientationConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: OrientationConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         if config.orientation is not None:
             self.set_target(rpy_to_matrix(config.orientation))

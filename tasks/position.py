@@ -17,11 +17,12 @@ YAML (mc_rtc's PositionTask spellings)::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from fsm_balance.config.strict import Vec3
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfig
 
@@ -44,7 +45,7 @@ class PositionTask(FrameTask):
     placo_kind: ClassVar[str | None] = "position"
     rows: ClassVar[slice] = slice(0, 3)
 
-    def __init__(self, name: str, config: PositionConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: PositionConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         if config.position is not None:
             self.set_target(config.position)

@@ -18,12 +18,13 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from fsm_balance.config.strict import key, ref, ref_keys
 from fsm_balance.errors import ConfigError, UnknownNameError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, Task, TaskConfig
 
@@ -41,7 +42,7 @@ class PostureTask(Task):
     Config: ClassVar[type[TaskConfig]] = PostureConfig
     placo_kind: ClassVar[str | None] = "joints"
 
-    def __init__(self, name: str, config: PostureConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: PostureConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         joints = list(config.joints) if config.joints is not None else list(model.joint_names)
         locked = set(model.module.config.locked_joints)

@@ -38,6 +38,7 @@ import numpy as np
 
 from fsm_balance.config.strict import Vec3, ref
 from fsm_balance.errors import ConfigError, UnknownNameError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.robot.module import rpy_to_matrix
 from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfig
@@ -45,7 +46,7 @@ from fsm_balance.solver.task import Array, FrameTask, FrameTaskConfig, TaskConfi
 EnvSurfaces = Mapping[str, tuple[np.ndarray, np.ndarray, tuple[float, float]]]
 
 
-def environment_surfaces_of(ctl: Any) -> EnvSurfaces:
+def environment_surfaces_of(ctl: Ctl) -> EnvSurfaces:
     """The environment surfaces (name → (R world<-surface, p [m], (length, width) [m])) ``ctl`` knows."""
     sim = getattr(ctl, "sim", None)
     surfaces = getattr(sim, "environment_surfaces", None)
@@ -56,7 +57,7 @@ def environment_surfaces_of(ctl: Any) -> EnvSurfaces:
     return surfaces
 
 
-def env_surface_pose(ctl: Any, name: str) -> tuple[Array, Array]:
+def env_surface_pose(ctl: Ctl, name: str) -> tuple[Array, Array]:
     """(R world<-surface, p [m]) of environment surface ``name``."""
     surfaces = environment_surfaces_of(ctl)
     if name not in surfaces:
@@ -84,7 +85,7 @@ class SurfaceTransformTask(FrameTask):
     placo_kind: ClassVar[str | None] = "frame"
     rows: ClassVar[slice] = slice(0, 6)
 
-    def __init__(self, name: str, config: SurfaceTransformConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: SurfaceTransformConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         self.env_surface = config.env_surface
         self.env_rotation, self.env_position = env_surface_pose(ctl, config.env_surface)

@@ -20,8 +20,9 @@ YAML (mc_rtc's TransformTask spellings)::
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any, ClassVar
+from typing import ClassVar
 
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import FrameTask, FrameTaskConfig, PoseConfig, TaskConfig
 
@@ -44,7 +45,7 @@ class TransformTask(FrameTask):
     placo_kind: ClassVar[str | None] = "frame"
     rows: ClassVar[slice] = slice(0, 6)
 
-    def __init__(self, name: str, config: TransformConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: TransformConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         if config.target is not None:
             self.set_target_pose(config.target.matrix(), config.target.translation)

@@ -17,6 +17,7 @@ from typing import Any, Literal
 from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap, deep_merge
 from fsm_balance.errors import FsmBalanceError, Mark, UnknownNameError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.state import State
 from fsm_balance.plugins import Registry
 
@@ -148,7 +149,7 @@ class Executor:
         return self.ready and not self.complete and bool(self.next_state) and self.state is not None
 
     # -- the tick ------------------------------------------------------------------------
-    def run(self, ctl: Any, keep_state: bool = True) -> bool:
+    def run(self, ctl: Ctl, keep_state: bool = True) -> bool:
         """One tick; returns True once the current state is done (ready or finished)."""
         if self.interrupt_triggered:
             self.interrupt_triggered = False
@@ -191,13 +192,13 @@ class Executor:
     def _lookup(self, state: str, output: str) -> Transition | None:
         return self.transitions.get((state, output)) or self.transitions.get((state, "DEFAULT"))
 
-    def _teardown(self, ctl: Any) -> None:
+    def _teardown(self, ctl: Ctl) -> None:
         if self.state is not None:
             self.state._teardown(ctl)
             self._emit("teardown", {"state": self.curr_state})
             self.state = None
 
-    def _start_next(self, ctl: Any) -> None:
+    def _start_next(self, ctl: Ctl) -> None:
         if not self.ready or not self.next_state:
             self.transition_triggered = False
             return
@@ -221,7 +222,7 @@ class Executor:
         self._emit("start", {"state": target})
         self.state._start(ctl)
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         """Tear the active state down (end of run, or the enclosing Meta state ending)."""
         self._teardown(ctl)
 

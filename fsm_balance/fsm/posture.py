@@ -8,9 +8,9 @@ evaluated on the posture task, or at once without one.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any
 
 from fsm_balance.config.strict import check, non_negative
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.criteria import CompletionConfig, CompletionCriteria
 from fsm_balance.fsm.state import State, StateConfig
 
@@ -26,11 +26,11 @@ class PostureTargetState(State):
 
     Config = PostureStateConfig
 
-    def posture_target(self, ctl: Any) -> dict[str, float]:
+    def posture_target(self, ctl: Ctl) -> dict[str, float]:
         """Joint targets [rad] by name."""
         raise NotImplementedError
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         task = ctl.posture_task
         self._saved_stiffness = task.stiffness
         if self.config.stiffness is not None:
@@ -38,7 +38,7 @@ class PostureTargetState(State):
         task.set_target(self.posture_target(ctl))
         self._criteria = CompletionCriteria(self.config.completion, ctl.dt) if self.config.completion else None
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         if self._criteria is not None:
             self._criteria.tick()
             if not self._criteria.completed(ctl.posture_task):
@@ -46,5 +46,5 @@ class PostureTargetState(State):
         self.output("OK")
         return True
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         ctl.posture_task.set_stiffness(self._saved_stiffness)

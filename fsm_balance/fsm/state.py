@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, ClassVar
 
 from fsm_balance.config.strict import check, key, positive, ref
+from fsm_balance.fsm.api import Ctl
 
 if TYPE_CHECKING:
     from fsm_balance.fsm.executor import StateLibrary
@@ -65,18 +66,18 @@ class State:
         """Receive the validated, merged configuration (a frozen dataclass of type Config)."""
         self.config = config
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         """Called once when the state becomes active."""
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         """Called every control tick; return True once the state is complete."""
         self.output("OK")
         return True
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         """Called once when the state is left; undo what start() did."""
 
-    def stop(self, ctl: Any) -> None:
+    def stop(self, ctl: Ctl) -> None:
         """Called on interruption, before teardown."""
 
     def output(self, value: str | None = None) -> str:
@@ -86,29 +87,29 @@ class State:
         return self._output
 
     # -- ownership helpers ----------------------------------------------------------------
-    def add_task(self, ctl: Any, task: Any) -> Any:
+    def add_task(self, ctl: Ctl, task: Any) -> Any:
         """Add ``task`` to the controller's solver; it is removed when this state ends."""
         ctl.solver.add_task(task)
         self._owned_tasks.append(task)
         return task
 
-    def remove_task(self, ctl: Any, task: Any) -> None:
+    def remove_task(self, ctl: Ctl, task: Any) -> None:
         ctl.solver.remove_task(task)
         if task in self._owned_tasks:
             self._owned_tasks.remove(task)
 
-    def add_contact(self, ctl: Any, contact: ContactSpec) -> None:
+    def add_contact(self, ctl: Ctl, contact: ContactSpec) -> None:
         ctl.add_contact(contact)
 
     # -- called by the executor -----------------------------------------------------------
-    def _start(self, ctl: Any) -> None:
+    def _start(self, ctl: Ctl) -> None:
         for c in self.config.remove_contacts:
             ctl.remove_contact(c)
         for c in self.config.add_contacts:
             ctl.add_contact(c)
         self.start(ctl)
 
-    def _teardown(self, ctl: Any) -> None:
+    def _teardown(self, ctl: Ctl) -> None:
         self.teardown(ctl)
         for task in list(self._owned_tasks):
             ctl.solver.remove_task(task)

@@ -38,6 +38,7 @@ from numpy.typing import NDArray
 
 from fsm_balance.config.strict import Vec3, build, check, key, non_negative, ref
 from fsm_balance.errors import ConfigError, Mark, UnknownNameError
+from fsm_balance.fsm.api import Ctl
 from fsm_balance.robot.module import rpy_to_matrix
 
 if TYPE_CHECKING:
@@ -72,7 +73,7 @@ class Task:
     Config: ClassVar[type[TaskConfig]] = TaskConfig
     placo_kind: ClassVar[str | None] = None
 
-    def __init__(self, name: str, config: TaskConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: TaskConfig, model: RobotModel, ctl: Ctl = None) -> None:
         self.name = name
         self.config = config
         self.model = model
@@ -284,7 +285,7 @@ class FrameTask(Task):
     Config: ClassVar[type[TaskConfig]] = FrameTaskConfig
     rows: ClassVar[slice] = slice(0, 6)
 
-    def __init__(self, name: str, config: FrameTaskConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: FrameTaskConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         self.frame = config.surface if config.surface is not None else str(config.body)
         model.frame_id(self.frame)
@@ -370,7 +371,7 @@ def build_task(
     name: str,
     raw: Any,
     model: RobotModel,
-    ctl: Any = None,
+    ctl: Ctl = None,
     *,
     mark: Mark | None = None,
     path: str = "",
