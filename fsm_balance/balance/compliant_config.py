@@ -39,6 +39,16 @@ def unit_interval(value: float | tuple[float, ...]) -> str | None:
     return None if all(0.0 <= x < 1.0 for x in vals) else "entries must be in [0, 1)"
 
 
+def _input_weights(value: float | tuple[float, ...]) -> str | None:
+    """P of eq. 2.31: positive, and a scalar, a 6-vector (each contact) or 6 entries per contact."""
+    vals = value if isinstance(value, tuple) else (value,)
+    if not all(v > 0 for v in vals):
+        return "must be > 0"
+    if isinstance(value, tuple) and (len(value) == 0 or len(value) % 6 != 0):
+        return f"has {len(value)} entries: give a scalar, 6 (per contact) or 6 per balanced contact"
+    return None
+
+
 @dataclass(frozen=True, kw_only=True)
 class StiffnessConfig:
     """The controller's belief of a contact's compliance (3-vectors: contact-frame axes); None:
@@ -130,7 +140,7 @@ class CompliantLawConfig:
     model: ModelConfig = field(default_factory=ModelConfig)
     W: WConfig = field(default_factory=WConfig)
     Q: QConfig = field(default_factory=QConfig)
-    P: float | tuple[float, ...] = field(default=1.0)
+    P: float | tuple[float, ...] = field(default=1.0, metadata=check(_input_weights))  # input weights: scalar, per-contact 6-vector, or 6 per contact
     lqr: Literal["continuous", "discrete"] = "continuous"
     reference: ReferenceConfig = field(default_factory=ReferenceConfig)
     max_acceleration: float | None = field(default=None, metadata=check(positive))  # [m/s^2] clamp on |u|

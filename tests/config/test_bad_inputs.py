@@ -119,3 +119,10 @@ def test_cli_check_exit_2_without_traceback(tmp_path: Path) -> None:
     r = subprocess.run([sys.executable, "-m", "fsm_balance.cli", "check", str(p)], capture_output=True, text=True, timeout=120)
     assert r.returncode == 2, r.stderr
     assert "Traceback" not in r.stderr and "not UTF-8" in r.stderr
+
+
+@pytest.mark.parametrize(("value", "needle"), [("-1", "must be > 0"), ("[1, 2]", "has 2 entries")])
+def test_balance_input_weights_checked_at_load(value: str, needle: str) -> None:
+    root = Path(__file__).resolve().parents[2]
+    with pytest.raises(ConfigError, match=needle):
+        load_every_variant(root / "configs" / "compliant_standing.yaml", [f"states.Compliant.P={value}"])
