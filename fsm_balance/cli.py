@@ -62,6 +62,10 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--no-log", action="store_true", help="do not write a rerun log")
     run.add_argument("--host", default=None, help="panel address (default 127.0.0.1; anything else is reachable by others)")
     run.add_argument("--port", type=int, default=8080, help="panel port (default 8080)")
+    run.add_argument("--insecure", action="store_true",
+                     help="with a non-loopback --host, serve the panel without its secret token (by default its URL carries ?token=...)")
+    run.add_argument("--watch", action="store_true",
+                     help="with the panel: reload when the scenario, a file it includes or a plugin file changes (an invalid edit is shown on the panel, the run goes on)")
     run.add_argument("--realtime", dest="realtime", action="store_true", default=None, help="pace the loop to real time (default with the panel)")
     run.add_argument("--no-realtime", dest="realtime", action="store_false", help="run as fast as possible even with the panel")
 
@@ -122,6 +126,8 @@ def _cmd_run(args: argparse.Namespace) -> int:
         host=args.host,
         port=args.port,
         realtime=args.realtime,
+        insecure=args.insecure,
+        watch=args.watch,
     )
     return run_scenario(options)
 

@@ -45,6 +45,8 @@ class RunOptions:
     host: str | None = None
     port: int = 8080
     realtime: bool | None = None
+    insecure: bool = False  # a non-loopback panel without its token (anyone who reaches the port can drive it)
+    watch: bool = False  # reload the scenario when its files change (panel runs only)
 
 
 def default_log_path(config: Path) -> Path:
@@ -155,12 +157,13 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
     """The paced loop with the panel: its Reset, pause and step commands between ticks; a fall
     does not end the run (the user sees it and may press Reset)."""
     from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel, resolve_host
+    from fsm_balance.gui.panel import Panel, panel_token, resolve_host
 
+    host = resolve_host(options.host)
     ctl = Controller(scenario, recorder=recorder)
-    panel = Panel(ctl, host=resolve_host(options.host), port=options.port)
+    panel = Panel(ctl, host=host, port=options.port, token=panel_token(host, options.insecure))
     panel.start()
-    print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one)
+    print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one); the token, once
     ending = Ending(options.duration)
     pacer = Pacer()
     wall0 = _time.perf_counter()

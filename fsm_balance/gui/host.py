@@ -51,8 +51,8 @@ def resolve_host(host: str | None) -> str:
         raise PanelError("--host is empty; give an address (127.0.0.1 keeps the panel local)")
     if not is_loopback(host):
         _explicit_hosts.add(host)
-        print(f"WARNING: the panel listens on {host}, not on loopback: anyone who can reach this port "
-              "can move the robot (push it, change tasks, force transitions).", file=sys.stderr, flush=True)
+        print(f"WARNING: the panel listens on {host}, not on loopback: whoever reaches this port with the "
+              "panel's token (in its URL; none with --insecure) can move the robot (push it, change tasks, force transitions).", file=sys.stderr, flush=True)
     return host
 
 

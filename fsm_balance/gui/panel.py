@@ -28,11 +28,12 @@ import viser
 
 from fsm_balance.gui.elements import ElementFolders
 from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
-from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, resolve_host
+from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, is_loopback, resolve_host
 from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
 from fsm_balance.gui.snapshot import Sampler, Snapshot
+from fsm_balance.gui.token_proxy import TokenProxy, new_token
 
-__all__ = ["Panel", "PanelError", "resolve_host"]
+__all__ = ["Panel", "PanelError", "panel_token", "resolve_host"]
 
 log = logging.getLogger("fsm_balance.gui")
 
@@ -47,12 +48,14 @@ class Panel:
     PLOT_HZ = 5.0
     STATUS_HZ = 2.0
 
-    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080) -> None:
+    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080, token: str | None = None) -> None:
         check_bind(host)
         self.ctl = ctl
         self.host = host
         self.requested_port = int(port)
+        self.token = token  # with a token, viser listens on loopback behind a TokenProxy on host:port
         self.server: viser.ViserServer | None = None
+        self.proxy: TokenProxy | None = None
         self.frame_ms: deque[float] = deque(maxlen=2000)  # render cost per frame [ms]
         self._paused = threading.Event()
         self._reset = threading.Event()
@@ -98,21 +101,36 @@ class Panel:
 
     @property
     def port(self) -> int:
+        if self.proxy is not None:
+            return self.proxy.port
         return self.server.get_port() if self.server is not None else self.requested_port
 
     @property
     def url(self) -> str:
-        return f"http://{self.host}:{self.port}"
+        """The address to open, with ``?token=`` when the panel has one (print it once: it is the key)."""
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}" + (f"/?token={self.token}" if self.token else "")
 
     # -- lifecycle ---------------------------------------------------------------------------
     def start(self) -> None:
         """Bind, build the scene and the GUI, hook the tick, start the render thread."""
         model, info = build_display_model(self.ctl)  # before binding: a bad scene fails without a server
+        if self.token is not None:
+            self.proxy = TokenProxy(self.host, self.requested_port, 0, self.token)
+            try:
+                self.proxy.start()
+            except OSError as exc:
+                self.proxy = None
+                raise PanelError(f"cannot listen on {self.host}:{self.requested_port} ({exc.strerror or exc}); "
+                                 "pick another --host or --port") from None
+        viser_host, viser_port = (DEFAULT_HOST, 0) if self.proxy is not None else (self.host, self.requested_port)
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the runner prints the URL
-            server = viser.ViserServer(host=self.host, port=self.requested_port, label="fsm_balance", verbose=False)
-        if self.requested_port != 0 and server.get_port() != self.requested_port:
+            server = viser.ViserServer(host=viser_host, port=viser_port, label="fsm_balance", verbose=False)
+        if viser_port != 0 and server.get_port() != viser_port:
             server.stop()  # viser silently moves to the next free port: a test or a user would reach another panel
             raise PanelError(f"port {self.requested_port} is in use; pick another with --port (0: any free port)")
+        if self.proxy is not None:
+            self.proxy.upstream_port = server.get_port()
         server.request_share_url = _no_share_url  # type: ignore[method-assign]  # no public tunnel to a loopback panel
         self.server = server
         try:
@@ -120,6 +138,9 @@ class Panel:
         except BaseException:
             self.server = None
             server.stop()
+            if self.proxy is not None:
+                self.proxy.stop()
+                self.proxy = None
             raise
         self.ctl.tick_hooks.append(self.sampler)
         self.sampler.publish(self.ctl)
@@ -173,6 +194,9 @@ class Panel:
         if self.server is not None:
             self.server.stop()
             self.server = None
+        if self.proxy is not None:
+            self.proxy.stop()
+            self.proxy = None
 
     # -- the render thread -------------------------------------------------------------------
     def _render_loop(self) -> None:
@@ -227,6 +251,16 @@ class Panel:
             if key not in self._errors:
                 self._errors.add(key)
                 log.exception("panel %s update failed: %s", what, exc)
+
+
+def panel_token(host: str, insecure: bool) -> str | None:
+    """A fresh token for a panel on a non-loopback ``host``; None on loopback or with ``--insecure``."""
+    if is_loopback(host):
+        return None
+    if insecure:
+        print(f"WARNING: --insecure: the panel on {host} has no token.", file=sys.stderr, flush=True)
+        return None
+    return new_token()
 
 
 def _no_share_url(*_args: Any, **_kwargs: Any) -> None:

@@ -34,10 +34,11 @@ class PanelRun:
 
     @property
     def port(self) -> int:
-        return int(self.url.rsplit(":", 1)[1])
+        return int(self.url.rsplit(":", 1)[1].split("/")[0])
 
     @property
     def ws_url(self) -> str:
+        """The websocket address, with the panel's ``?token=`` when it has one."""
         return "ws" + self.url[len("http"):]
 
     def errors(self) -> str:

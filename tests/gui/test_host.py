@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import socket
 import subprocess
 import sys
@@ -38,13 +39,13 @@ def test_non_loopback_needs_the_explicit_host(capsys: pytest.CaptureFixture[str]
 def test_warning_message_text(capsys: pytest.CaptureFixture[str]) -> None:
     resolve_host("192.0.2.9")
     err = capsys.readouterr().err
-    assert err.startswith("WARNING") and "anyone who can reach this port can move the robot" in err
+    assert err.startswith("WARNING") and "with the panel's token" in err and "can move the robot" in err
 
 
 @pytest.mark.slow
 def test_cli_host_warns_and_binds_all(panel_run) -> None:
     run = panel_run("--host", "0.0.0.0", duration=0.5, log=False)
-    assert run.url.startswith("http://0.0.0.0:")
+    assert re.fullmatch(r"http://0\.0\.0\.0:\d+/\?token=[\w-]{40,}", run.url), run.url  # a non-loopback panel has a token
     s = run.finish(timeout=60.0)
     assert s["status"] == "completed"
     err = run.errors()
@@ -61,3 +62,11 @@ def test_port_in_use_is_an_error_not_another_port(tmp_path) -> None:
                                "--duration", "0.5", "--no-log"], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 2, proc.stderr
     assert f"port {port} is in use" in proc.stderr
+
+
+@pytest.mark.slow
+def test_cli_insecure_host_has_no_token(panel_run) -> None:
+    run = panel_run("--host", "0.0.0.0", "--insecure", duration=0.5, log=False)
+    assert re.fullmatch(r"http://0\.0\.0\.0:\d+", run.url), run.url
+    assert run.finish(timeout=60.0)["status"] == "completed"
+    assert "--insecure: the panel on 0.0.0.0 has no token" in run.errors()
