@@ -314,13 +314,17 @@ def main(argv: list[str] | None = None) -> int:
               f"{time.perf_counter() - wall0:.0f} s)", file=sys.stderr, flush=True)
 
     from fsm_balance.sweep.executors import make_executor
+    from fsm_balance.sweep.schedule import Progress
 
     executor = make_executor(min(args.jobs, len(cases)), args.ray)
+    progress = Progress(len(cases), "cases")  # cases done / to do, on a terminal only
     try:
         for i, c in enumerate(cases):
             executor.submit(run_case, c, i)
-        while executor.pending():
-            done(*executor.next_done())
+        with progress.shown():
+            while executor.pending():
+                done(*executor.next_done())
+                progress.advance()
     finally:
         executor.close()
     wall = time.perf_counter() - wall0

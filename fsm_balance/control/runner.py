@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from fsm_balance.config.loader import Scenario, load_scenario
+from fsm_balance.control.progress import RunProgress
 from fsm_balance.control.loop import EndHook, Ending, SignalStop, failure_status, finish, run_headless, tick
 from fsm_balance.control.summary import RunSummary
 from fsm_balance.errors import EXIT_FELL, EXIT_OK, ConfigError, Mark
@@ -28,7 +29,6 @@ if TYPE_CHECKING:  # the controller imports MuJoCo: only after the scenario vali
     from fsm_balance.control.controller import Controller
     from fsm_balance.log.recorder import Recorder
 
-PROGRESS_EVERY = 50  # [ticks] between progress-bar refreshes on a terminal
 PANEL_IDLE = 0.02  # [s] sleep per loop turn while the panel has paused the run
 RESYNC_LAG = 1.0  # [s] behind real time (debugger, suspend): re-anchor instead of catching up
 
@@ -126,11 +126,11 @@ def run_scenario(options: RunOptions) -> int:
 
         recorder = Recorder(log_path)
     realtime = (not options.headless) if options.realtime is None else options.realtime
-    tty = sys.stderr.isatty() and options.headless
+    progress: RunProgress | None = None
 
     def on_end(summary: RunSummary) -> None:
-        if tty:
-            sys.stderr.write("\n")
+        if progress is not None:
+            progress.close()
         if options.summary is not None:
             write_summary(summary, options.summary, options.config)
         print(summary.short(), flush=True)
@@ -139,12 +139,12 @@ def run_scenario(options: RunOptions) -> int:
         if options.headless:
             ending = Ending.headless(options.duration)
             pacer = Pacer() if realtime else None
+            progress = RunProgress(ending.until, open_ended=ending.after_fsm)
 
             def on_tick(ctl: Controller) -> None:
                 if pacer is not None:
                     pacer.wait(ctl)
-                if tty and ctl.ticks % PROGRESS_EVERY == 0:
-                    _progress(ctl, ending.until)
+                progress.update(ctl)
 
             summary = run_headless(scenario, options.duration, on_tick, stop=stop, recorder=recorder, log_path=log_path, on_end=on_end)
         else:
@@ -192,10 +192,3 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
         summary = finish(ctl, _time.perf_counter() - wall0, recorder=recorder, log_path=log_path, on_end=on_end)
     return summary
 
-
-def _progress(ctl: Controller, end_time: float | None) -> None:
-    total = f"/{end_time:.1f}" if end_time is not None else ""
-    frac = min(1.0, ctl.time / end_time) if end_time else 0.0
-    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-    sys.stderr.write(f"\r[{bar}] t={ctl.time:6.2f}{total} s  state={ctl.executor.curr_state:<20.20}")
-    sys.stderr.flush()
