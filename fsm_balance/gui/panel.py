@@ -28,6 +28,7 @@ import viser
 
 from fsm_balance.gui.elements import ElementFolders
 from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
+from fsm_balance.gui.messages import HOST_LOGGER, ControllerMessages, MessageLog, MessagesFolder, PanelLogHandler
 from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, is_loopback, resolve_host
 from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
 from fsm_balance.gui.snapshot import Sampler, Snapshot
@@ -63,6 +64,9 @@ class Panel:
         self._thread: threading.Thread | None = None
         self._switch_interval = sys.getswitchinterval()
         self._errors: set[str] = set()
+        self.messages = MessageLog()  # outlives a reset or a reload: the Messages folder reads it
+        self._log_handler = PanelLogHandler(self.messages)
+        self._ctl_messages = ControllerMessages(self.messages)
 
     # -- what the runner uses ----------------------------------------------------------------
     @property
@@ -89,10 +93,13 @@ class Panel:
         old = self.ctl
         if self.sampler in old.tick_hooks:
             old.tick_hooks.remove(self.sampler)
+        if self._ctl_messages in old.tick_hooks:
+            old.tick_hooks.remove(self._ctl_messages)
         self.ctl = ctl
         self.sampler.generation += 1
         self.sampler.plots.clear()
-        ctl.tick_hooks.append(self.sampler)
+        self._ctl_messages.index = 0
+        ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(ctl)
 
     def post(self, kind: str, apply: Any, **data: Any) -> None:
@@ -142,8 +149,9 @@ class Panel:
                 self.proxy.stop()
                 self.proxy = None
             raise
-        self.ctl.tick_hooks.append(self.sampler)
+        self.ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(self.ctl)
+        logging.getLogger(HOST_LOGGER).addHandler(self._log_handler)
         self._switch_interval = sys.getswitchinterval()
         sys.setswitchinterval(min(self._switch_interval, SWITCH_INTERVAL))
         self._stop.clear()
@@ -174,6 +182,7 @@ class Panel:
         own = [str(k) for k in raw_states if str(k) in names] if isinstance(raw_states, dict) else []
         states = own + [n for n in names if n not in own]  # the scenario's states first, then the built-in types
         self.fsm = FsmFolder(self, gui, states, ctl.scenario.init if ctl.scenario.init in states else states[0])
+        self.messages_folder = MessagesFolder(server, gui, self.messages)
         self.push = PushFolder(self, gui, robot_bodies, default_body)
         self.elements = ElementFolders(self, gui, self.sampler.element_plots)
         self.tasks = TasksFolder(self, gui)
@@ -187,9 +196,10 @@ class Panel:
         if self._thread is not None:
             self._thread.join(2.0)
             self._thread = None
-        sampler = getattr(self, "sampler", None)
-        if sampler is not None and sampler in self.ctl.tick_hooks:
-            self.ctl.tick_hooks.remove(sampler)
+        logging.getLogger(HOST_LOGGER).removeHandler(self._log_handler)
+        for hook in (getattr(self, "sampler", None), self._ctl_messages):
+            if hook is not None and hook in self.ctl.tick_hooks:
+                self.ctl.tick_hooks.remove(hook)
         sys.setswitchinterval(self._switch_interval)
         if self.server is not None:
             self.server.stop()
@@ -210,6 +220,7 @@ class Panel:
             self.sampler.request()
             snap = self.sampler.wait(last, period)
             now = time.perf_counter()
+            self._guard("messages", self.messages_folder.update)
             if snap is not None and snap is not last:
                 t0 = time.perf_counter()
                 self._draw(snap)
