@@ -27,6 +27,8 @@ from fsm_balance.errors import EXIT_FELL, EXIT_OK, ConfigError, Mark
 
 if TYPE_CHECKING:  # the controller imports MuJoCo: only after the scenario validated
     from fsm_balance.control.controller import Controller
+    from fsm_balance.control.watch import Reloader
+    from fsm_balance.gui.panel import Panel
     from fsm_balance.log.recorder import Recorder
 
 PANEL_IDLE = 0.02  # [s] sleep per loop turn while the panel has paused the run
@@ -119,6 +121,8 @@ def run_scenario(options: RunOptions) -> int:
         check_output(options.summary, "--summary")
     if log_path is not None:
         check_output(log_path, "--log")
+    if options.watch and options.headless:
+        raise ConfigError("--watch reloads into the panel; drop --headless", mark=Mark("--watch", 0))
     scenario = load_scenario(options.config, options.overrides)
     recorder = None
     if log_path is not None:
@@ -155,8 +159,10 @@ def run_scenario(options: RunOptions) -> int:
 def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, stop: SignalStop, recorder: Recorder | None,
                     log_path: Path | None, on_end: EndHook) -> RunSummary:
     """The paced loop with the panel: its Reset, pause and step commands between ticks; a fall
-    does not end the run (the user sees it and may press Reset)."""
+    does not end the run (the user sees it and may press Reset). With ``--watch``, a valid edit
+    of the scenario's files restarts the run on it, an invalid one is shown on the panel."""
     from fsm_balance.control.controller import Controller
+    from fsm_balance.control.watch import Reloader
     from fsm_balance.gui.panel import Panel, panel_token, resolve_host
 
     host = resolve_host(options.host)
@@ -164,6 +170,7 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
     panel = Panel(ctl, host=host, port=options.port, token=panel_token(host, options.insecure))
     panel.start()
     print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one); the token, once
+    reloader = Reloader(options.config, options.overrides, scenario) if options.watch else None
     ending = Ending(options.duration)
     pacer = Pacer()
     wall0 = _time.perf_counter()
@@ -171,6 +178,10 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
         while (reason := ending.reason(ctl, stop)) is None:
             if realtime:
                 pacer.wait(ctl)
+            if reloader is not None and (reloaded := _reload(reloader, panel, ctl, recorder)) is not None:
+                scenario, ctl = reloaded
+                pacer.restart()
+                continue
             if panel.take_reset():  # the panel's Reset: the scenario from its initial state
                 ctl = Controller(scenario, recorder=recorder)
                 panel.attach(ctl)
@@ -188,7 +199,38 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
         ctl.status = failure_status(exc)
         raise
     finally:
+        if reloader is not None:
+            reloader.stop()
         panel.stop()
         summary = finish(ctl, _time.perf_counter() - wall0, recorder=recorder, log_path=log_path, on_end=on_end)
     return summary
 
+
+
+def _reload(reloader: Reloader, panel: Panel, ctl: Controller, recorder: Recorder | None) -> tuple[Scenario, Controller] | None:
+    """``--watch``: the new scenario and its controller (the panel rebuilt for it) when the files
+    changed and load; otherwise None, and a failed load is the panel's problem until it is fixed."""
+    from fsm_balance.control.controller import Controller
+    from fsm_balance.control.watch import ConfigProblem
+
+    result = reloader.poll()
+    if result is None:
+        return None
+    if isinstance(result, ConfigProblem):
+        problem = result.text
+    else:
+        try:
+            new = Controller(result, recorder=recorder)
+            panel.rebuild(new)
+        except Exception as exc:  # a plugin's constructor or the scene: the run goes on with the old scenario
+            problem = f"{result.path}: cannot start the reloaded scenario: {type(exc).__name__}: {exc}"
+            if panel.ctl is not ctl:
+                panel.rebuild(ctl)
+        else:
+            panel.messages.set_problem(None)
+            panel.messages.add("success", f"reloaded {result.path.name}", source="panel")
+            print(f"reloaded {result.path}", file=sys.stderr, flush=True)
+            return result, new
+    panel.messages.set_problem(f"reload failed, still running the previous scenario: {problem}")
+    print(f"reload failed (the run goes on): {problem}", file=sys.stderr, flush=True)
+    return None

@@ -102,6 +102,26 @@ class Panel:
         ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(ctl)
 
+    def rebuild(self, ctl: Any) -> None:
+        """Follow a controller of another scenario (``--watch`` reloaded it): the scene, the FSM
+        buttons and every folder are built again for it and the open tabs follow without a page
+        reload; the messages are kept. Call between ticks, from the loop's thread."""
+        model, info = build_display_model(ctl)  # a scene that cannot be drawn fails before anything is torn down
+        self._stop_render()
+        old = self.ctl
+        for hook in (self.sampler, self._ctl_messages):
+            if hook in old.tick_hooks:
+                old.tick_hooks.remove(hook)
+        assert self.server is not None
+        self.server.gui.reset()
+        self.server.scene.reset()
+        self.ctl = ctl
+        self._build(self.server, model, info)
+        self._ctl_messages.index = 0
+        ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
+        self.sampler.publish(ctl)
+        self._start_render()
+
     def post(self, kind: str, apply: Any, **data: Any) -> None:
         """Queue a command on the current controller (applied at the start of its next tick)."""
         self.ctl.post(kind, apply, **data)
@@ -154,9 +174,18 @@ class Panel:
         logging.getLogger(HOST_LOGGER).addHandler(self._log_handler)
         self._switch_interval = sys.getswitchinterval()
         sys.setswitchinterval(min(self._switch_interval, SWITCH_INTERVAL))
+        self._start_render()
+
+    def _start_render(self) -> None:
         self._stop.clear()
         self._thread = threading.Thread(target=self._render_loop, name="fsm_balance-panel", daemon=True)
         self._thread.start()
+
+    def _stop_render(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+            self._thread = None
 
     def _build(self, server: viser.ViserServer, model: Any, info: Any) -> None:
         """The scene and the GUI folders (mc_rtc's panel order: FSM first)."""
@@ -192,10 +221,7 @@ class Panel:
 
     def stop(self) -> None:
         """Stop rendering, unhook the tick, close the server."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(2.0)
-            self._thread = None
+        self._stop_render()
         logging.getLogger(HOST_LOGGER).removeHandler(self._log_handler)
         for hook in (getattr(self, "sampler", None), self._ctl_messages):
             if hook is not None and hook in self.ctl.tick_hooks:
