@@ -26,6 +26,7 @@ from typing import Any
 
 import viser
 
+from fsm_balance.gui.camera import scene_view
 from fsm_balance.gui.elements import ElementFolders
 from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
 from fsm_balance.gui.messages import HOST_LOGGER, ControllerMessages, MessageLog, MessagesFolder, PanelLogHandler
@@ -192,8 +193,11 @@ class Panel:
         ctl = self.ctl
         server.gui.configure_theme(control_layout="floating", control_width="medium", dark_mode=False, show_logo=False,
                                    show_share_button=False)
-        server.initial_camera.position = (2.1, -1.5, 1.25)
-        server.initial_camera.look_at = (0.0, 0.0, 0.65)
+        sim = ctl.sim
+        view = scene_view(sim.model, sim.data, sim.info.robot_body_ids, sim.info.root_body_id, sim.info.env_geom_ids,
+                          server.initial_camera.fov)
+        server.initial_camera.position = view.position
+        server.initial_camera.look_at = view.look_at
         server.initial_camera.up = (0.0, 0.0, 1.0)
         self.model = model
         self.world = WorldView(server, model, info)

@@ -20,14 +20,24 @@ pytestmark = [
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install 'fsm-balance[test]')")
 
 
+def _pixels(png: bytes) -> np.ndarray:
+    from PIL import Image
+
+    return np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
+
+
+def orange_mask(png: bytes) -> np.ndarray:
+    """(H, W) True where a canvas screenshot shows JVRC-1's orange."""
+    a = _pixels(png)
+    r, g, b = a[..., 0], a[..., 1], a[..., 2]
+    return (r > 150) & (g > 50) & (g < 190) & (b < 90) & (r - g > 50)
+
+
 def canvas_stats(png: bytes) -> dict[str, float]:
     """Pixel statistics of a canvas screenshot: distinct colours; orange (JVRC-1) pixels where the robot
     stands (the middle of the view, left of the control panel) and in a patch of floor."""
-    from PIL import Image
-
-    a = np.asarray(Image.open(io.BytesIO(png)).convert("RGB")).astype(int)
-    r, g, b = a[..., 0], a[..., 1], a[..., 2]
-    orange = (r > 150) & (g > 50) & (g < 190) & (b < 90) & (r - g > 50)
+    a = _pixels(png)
+    orange = orange_mask(png)
     h, w = orange.shape
     return {"colors": len(np.unique((a // 8).reshape(-1, 3), axis=0)), "std": float(a.std()),
             "orange_robot": float(orange[h // 4: 3 * h // 4, w // 4: 62 * w // 100].mean()),  # fraction of the region
