@@ -122,7 +122,7 @@ def run_scenario(options: RunOptions) -> int:
     if log_path is not None:
         check_output(log_path, "--log")
     if options.watch and options.headless:
-        raise ConfigError("--watch reloads into the panel; drop --headless", mark=Mark("--watch", 0))
+        raise ConfigError("reloads into the panel; drop --headless", mark=Mark("--watch", 0))
     scenario = load_scenario(options.config, options.overrides)
     recorder = None
     if log_path is not None:
