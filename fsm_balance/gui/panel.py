@@ -147,9 +147,9 @@ class Panel:
             self.proxy = TokenProxy(self.host, self.requested_port, 0, self.token)
             try:
                 self.proxy.start()
-            except OSError as exc:
+            except (OSError, OverflowError) as exc:  # OverflowError: a port beyond 65535
                 self.proxy = None
-                raise PanelError(f"cannot listen on {self.host}:{self.requested_port} ({exc.strerror or exc}); "
+                raise PanelError(f"cannot listen on {self.host}:{self.requested_port} ({getattr(exc, 'strerror', None) or exc}); "
                                  "pick another --host or --port") from None
         viser_host, viser_port = (DEFAULT_HOST, 0) if self.proxy is not None else (self.host, self.requested_port)
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the runner prints the URL
