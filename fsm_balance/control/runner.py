@@ -20,15 +20,17 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from fsm_balance.config.loader import Scenario, load_scenario
+from fsm_balance.control.progress import RunProgress
 from fsm_balance.control.loop import EndHook, Ending, SignalStop, failure_status, finish, run_headless, tick
 from fsm_balance.control.summary import RunSummary
 from fsm_balance.errors import EXIT_FELL, EXIT_OK, ConfigError, Mark
 
 if TYPE_CHECKING:  # the controller imports MuJoCo: only after the scenario validated
     from fsm_balance.control.controller import Controller
+    from fsm_balance.control.watch import Reloader
+    from fsm_balance.gui.panel import Panel
     from fsm_balance.log.recorder import Recorder
 
-PROGRESS_EVERY = 50  # [ticks] between progress-bar refreshes on a terminal
 PANEL_IDLE = 0.02  # [s] sleep per loop turn while the panel has paused the run
 RESYNC_LAG = 1.0  # [s] behind real time (debugger, suspend): re-anchor instead of catching up
 
@@ -45,6 +47,8 @@ class RunOptions:
     host: str | None = None
     port: int = 8080
     realtime: bool | None = None
+    insecure: bool = False  # a non-loopback panel without its token (anyone who reaches the port can drive it)
+    watch: bool = False  # reload the scenario when its files change (panel runs only)
 
 
 def default_log_path(config: Path) -> Path:
@@ -117,6 +121,8 @@ def run_scenario(options: RunOptions) -> int:
         check_output(options.summary, "--summary")
     if log_path is not None:
         check_output(log_path, "--log")
+    if options.watch and options.headless:
+        raise ConfigError("reloads into the panel; drop --headless", mark=Mark("--watch", 0))
     scenario = load_scenario(options.config, options.overrides)
     recorder = None
     if log_path is not None:
@@ -124,11 +130,11 @@ def run_scenario(options: RunOptions) -> int:
 
         recorder = Recorder(log_path)
     realtime = (not options.headless) if options.realtime is None else options.realtime
-    tty = sys.stderr.isatty() and options.headless
+    progress: RunProgress | None = None
 
     def on_end(summary: RunSummary) -> None:
-        if tty:
-            sys.stderr.write("\n")
+        if progress is not None:
+            progress.close()
         if options.summary is not None:
             write_summary(summary, options.summary, options.config)
         print(summary.short(), flush=True)
@@ -137,12 +143,12 @@ def run_scenario(options: RunOptions) -> int:
         if options.headless:
             ending = Ending.headless(options.duration)
             pacer = Pacer() if realtime else None
+            progress = RunProgress(ending.until, open_ended=ending.after_fsm)
 
             def on_tick(ctl: Controller) -> None:
                 if pacer is not None:
                     pacer.wait(ctl)
-                if tty and ctl.ticks % PROGRESS_EVERY == 0:
-                    _progress(ctl, ending.until)
+                progress.update(ctl)
 
             summary = run_headless(scenario, options.duration, on_tick, stop=stop, recorder=recorder, log_path=log_path, on_end=on_end)
         else:
@@ -153,14 +159,18 @@ def run_scenario(options: RunOptions) -> int:
 def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, stop: SignalStop, recorder: Recorder | None,
                     log_path: Path | None, on_end: EndHook) -> RunSummary:
     """The paced loop with the panel: its Reset, pause and step commands between ticks; a fall
-    does not end the run (the user sees it and may press Reset)."""
+    does not end the run (the user sees it and may press Reset). With ``--watch``, a valid edit
+    of the scenario's files restarts the run on it, an invalid one is shown on the panel."""
     from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel, resolve_host
+    from fsm_balance.control.watch import Reloader
+    from fsm_balance.gui.panel import Panel, panel_token, resolve_host
 
+    host = resolve_host(options.host)
     ctl = Controller(scenario, recorder=recorder)
-    panel = Panel(ctl, host=resolve_host(options.host), port=options.port)
+    panel = Panel(ctl, host=host, port=options.port, token=panel_token(host, options.insecure))
     panel.start()
-    print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one)
+    print(f"panel: {panel.url}", flush=True)  # the bound port (--port 0 picks a free one); the token, once
+    reloader = Reloader(options.config, options.overrides, scenario) if options.watch else None
     ending = Ending(options.duration)
     pacer = Pacer()
     wall0 = _time.perf_counter()
@@ -168,6 +178,10 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
         while (reason := ending.reason(ctl, stop)) is None:
             if realtime:
                 pacer.wait(ctl)
+            if reloader is not None and (reloaded := _reload(reloader, panel, ctl, recorder)) is not None:
+                scenario, ctl = reloaded
+                pacer.restart()
+                continue
             if panel.take_reset():  # the panel's Reset: the scenario from its initial state
                 ctl = Controller(scenario, recorder=recorder)
                 panel.attach(ctl)
@@ -185,14 +199,38 @@ def _run_with_panel(scenario: Scenario, options: RunOptions, realtime: bool, sto
         ctl.status = failure_status(exc)
         raise
     finally:
+        if reloader is not None:
+            reloader.stop()
         panel.stop()
         summary = finish(ctl, _time.perf_counter() - wall0, recorder=recorder, log_path=log_path, on_end=on_end)
     return summary
 
 
-def _progress(ctl: Controller, end_time: float | None) -> None:
-    total = f"/{end_time:.1f}" if end_time is not None else ""
-    frac = min(1.0, ctl.time / end_time) if end_time else 0.0
-    bar = "#" * int(30 * frac) + "-" * (30 - int(30 * frac))
-    sys.stderr.write(f"\r[{bar}] t={ctl.time:6.2f}{total} s  state={ctl.executor.curr_state:<20.20}")
-    sys.stderr.flush()
+
+def _reload(reloader: Reloader, panel: Panel, ctl: Controller, recorder: Recorder | None) -> tuple[Scenario, Controller] | None:
+    """``--watch``: the new scenario and its controller (the panel rebuilt for it) when the files
+    changed and load; otherwise None, and a failed load is the panel's problem until it is fixed."""
+    from fsm_balance.control.controller import Controller
+    from fsm_balance.control.watch import ConfigProblem
+
+    result = reloader.poll()
+    if result is None:
+        return None
+    if isinstance(result, ConfigProblem):
+        problem = result.text
+    else:
+        try:
+            new = Controller(result, recorder=recorder)
+            panel.rebuild(new)
+        except Exception as exc:  # a plugin's constructor or the scene: the run goes on with the old scenario
+            problem = f"{result.path}: cannot start the reloaded scenario: {type(exc).__name__}: {exc}"
+            if panel.ctl is not ctl:
+                panel.rebuild(ctl)
+        else:
+            panel.messages.set_problem(None)
+            panel.messages.add("success", f"reloaded {result.path.name}", source="panel")
+            print(f"reloaded {result.path}", file=sys.stderr, flush=True)
+            return result, new
+    panel.messages.set_problem(f"reload failed, still running the previous scenario: {problem}")
+    print(f"reload failed (the run goes on): {problem}", file=sys.stderr, flush=True)
+    return None

@@ -26,13 +26,16 @@ from typing import Any
 
 import viser
 
+from fsm_balance.gui.camera import scene_view
 from fsm_balance.gui.elements import ElementFolders
 from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
-from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, resolve_host
+from fsm_balance.gui.messages import HOST_LOGGER, ControllerMessages, MessageLog, MessagesFolder, PanelLogHandler
+from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, is_loopback, resolve_host
 from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
 from fsm_balance.gui.snapshot import Sampler, Snapshot
+from fsm_balance.gui.token_proxy import TokenProxy, new_token
 
-__all__ = ["Panel", "PanelError", "resolve_host"]
+__all__ = ["Panel", "PanelError", "panel_token", "resolve_host"]
 
 log = logging.getLogger("fsm_balance.gui")
 
@@ -47,12 +50,14 @@ class Panel:
     PLOT_HZ = 5.0
     STATUS_HZ = 2.0
 
-    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080) -> None:
+    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080, token: str | None = None) -> None:
         check_bind(host)
         self.ctl = ctl
         self.host = host
         self.requested_port = int(port)
+        self.token = token  # with a token, viser listens on loopback behind a TokenProxy on host:port
         self.server: viser.ViserServer | None = None
+        self.proxy: TokenProxy | None = None
         self.frame_ms: deque[float] = deque(maxlen=2000)  # render cost per frame [ms]
         self._paused = threading.Event()
         self._reset = threading.Event()
@@ -60,6 +65,9 @@ class Panel:
         self._thread: threading.Thread | None = None
         self._switch_interval = sys.getswitchinterval()
         self._errors: set[str] = set()
+        self.messages = MessageLog()  # outlives a reset or a reload: the Messages folder reads it
+        self._log_handler = PanelLogHandler(self.messages)
+        self._ctl_messages = ControllerMessages(self.messages)
 
     # -- what the runner uses ----------------------------------------------------------------
     @property
@@ -86,11 +94,34 @@ class Panel:
         old = self.ctl
         if self.sampler in old.tick_hooks:
             old.tick_hooks.remove(self.sampler)
+        if self._ctl_messages in old.tick_hooks:
+            old.tick_hooks.remove(self._ctl_messages)
         self.ctl = ctl
         self.sampler.generation += 1
         self.sampler.plots.clear()
-        ctl.tick_hooks.append(self.sampler)
+        self._ctl_messages.index = 0
+        ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(ctl)
+
+    def rebuild(self, ctl: Any) -> None:
+        """Follow a controller of another scenario (``--watch`` reloaded it): the scene, the FSM
+        buttons and every folder are built again for it and the open tabs follow without a page
+        reload; the messages are kept. Call between ticks, from the loop's thread."""
+        model, info = build_display_model(ctl)  # a scene that cannot be drawn fails before anything is torn down
+        self._stop_render()
+        old = self.ctl
+        for hook in (self.sampler, self._ctl_messages):
+            if hook in old.tick_hooks:
+                old.tick_hooks.remove(hook)
+        assert self.server is not None
+        self.server.gui.reset()
+        self.server.scene.reset()
+        self.ctl = ctl
+        self._build(self.server, model, info)
+        self._ctl_messages.index = 0
+        ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
+        self.sampler.publish(ctl)
+        self._start_render()
 
     def post(self, kind: str, apply: Any, **data: Any) -> None:
         """Queue a command on the current controller (applied at the start of its next tick)."""
@@ -98,21 +129,36 @@ class Panel:
 
     @property
     def port(self) -> int:
+        if self.proxy is not None:
+            return self.proxy.port
         return self.server.get_port() if self.server is not None else self.requested_port
 
     @property
     def url(self) -> str:
-        return f"http://{self.host}:{self.port}"
+        """The address to open, with ``?token=`` when the panel has one (print it once: it is the key)."""
+        host = f"[{self.host}]" if ":" in self.host else self.host
+        return f"http://{host}:{self.port}" + (f"/?token={self.token}" if self.token else "")
 
     # -- lifecycle ---------------------------------------------------------------------------
     def start(self) -> None:
         """Bind, build the scene and the GUI, hook the tick, start the render thread."""
         model, info = build_display_model(self.ctl)  # before binding: a bad scene fails without a server
+        if self.token is not None:
+            self.proxy = TokenProxy(self.host, self.requested_port, 0, self.token)
+            try:
+                self.proxy.start()
+            except (OSError, OverflowError) as exc:  # OverflowError: a port beyond 65535
+                self.proxy = None
+                raise PanelError(f"cannot listen on {self.host}:{self.requested_port} ({getattr(exc, 'strerror', None) or exc}); "
+                                 "pick another --host or --port") from None
+        viser_host, viser_port = (DEFAULT_HOST, 0) if self.proxy is not None else (self.host, self.requested_port)
         with contextlib.redirect_stdout(io.StringIO()):  # viser's banner; the runner prints the URL
-            server = viser.ViserServer(host=self.host, port=self.requested_port, label="fsm_balance", verbose=False)
-        if self.requested_port != 0 and server.get_port() != self.requested_port:
+            server = viser.ViserServer(host=viser_host, port=viser_port, label="fsm_balance", verbose=False)
+        if viser_port != 0 and server.get_port() != viser_port:
             server.stop()  # viser silently moves to the next free port: a test or a user would reach another panel
             raise PanelError(f"port {self.requested_port} is in use; pick another with --port (0: any free port)")
+        if self.proxy is not None:
+            self.proxy.upstream_port = server.get_port()
         server.request_share_url = _no_share_url  # type: ignore[method-assign]  # no public tunnel to a loopback panel
         self.server = server
         try:
@@ -120,22 +166,38 @@ class Panel:
         except BaseException:
             self.server = None
             server.stop()
+            if self.proxy is not None:
+                self.proxy.stop()
+                self.proxy = None
             raise
-        self.ctl.tick_hooks.append(self.sampler)
+        self.ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(self.ctl)
+        logging.getLogger(HOST_LOGGER).addHandler(self._log_handler)
         self._switch_interval = sys.getswitchinterval()
         sys.setswitchinterval(min(self._switch_interval, SWITCH_INTERVAL))
+        self._start_render()
+
+    def _start_render(self) -> None:
         self._stop.clear()
         self._thread = threading.Thread(target=self._render_loop, name="fsm_balance-panel", daemon=True)
         self._thread.start()
+
+    def _stop_render(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(2.0)
+            self._thread = None
 
     def _build(self, server: viser.ViserServer, model: Any, info: Any) -> None:
         """The scene and the GUI folders (mc_rtc's panel order: FSM first)."""
         ctl = self.ctl
         server.gui.configure_theme(control_layout="floating", control_width="medium", dark_mode=False, show_logo=False,
                                    show_share_button=False)
-        server.initial_camera.position = (2.1, -1.5, 1.25)
-        server.initial_camera.look_at = (0.0, 0.0, 0.65)
+        sim = ctl.sim
+        view = scene_view(sim.model, sim.data, sim.info.robot_body_ids, sim.info.root_body_id, sim.info.env_geom_ids,
+                          server.initial_camera.fov)
+        server.initial_camera.position = view.position
+        server.initial_camera.look_at = view.look_at
         server.initial_camera.up = (0.0, 0.0, 1.0)
         self.model = model
         self.world = WorldView(server, model, info)
@@ -153,6 +215,7 @@ class Panel:
         own = [str(k) for k in raw_states if str(k) in names] if isinstance(raw_states, dict) else []
         states = own + [n for n in names if n not in own]  # the scenario's states first, then the built-in types
         self.fsm = FsmFolder(self, gui, states, ctl.scenario.init if ctl.scenario.init in states else states[0])
+        self.messages_folder = MessagesFolder(server, gui, self.messages)
         self.push = PushFolder(self, gui, robot_bodies, default_body)
         self.elements = ElementFolders(self, gui, self.sampler.element_plots)
         self.tasks = TasksFolder(self, gui)
@@ -162,17 +225,18 @@ class Panel:
 
     def stop(self) -> None:
         """Stop rendering, unhook the tick, close the server."""
-        self._stop.set()
-        if self._thread is not None:
-            self._thread.join(2.0)
-            self._thread = None
-        sampler = getattr(self, "sampler", None)
-        if sampler is not None and sampler in self.ctl.tick_hooks:
-            self.ctl.tick_hooks.remove(sampler)
+        self._stop_render()
+        logging.getLogger(HOST_LOGGER).removeHandler(self._log_handler)
+        for hook in (getattr(self, "sampler", None), self._ctl_messages):
+            if hook is not None and hook in self.ctl.tick_hooks:
+                self.ctl.tick_hooks.remove(hook)
         sys.setswitchinterval(self._switch_interval)
         if self.server is not None:
             self.server.stop()
             self.server = None
+        if self.proxy is not None:
+            self.proxy.stop()
+            self.proxy = None
 
     # -- the render thread -------------------------------------------------------------------
     def _render_loop(self) -> None:
@@ -186,6 +250,7 @@ class Panel:
             self.sampler.request()
             snap = self.sampler.wait(last, period)
             now = time.perf_counter()
+            self._guard("messages", self.messages_folder.update)
             if snap is not None and snap is not last:
                 t0 = time.perf_counter()
                 self._draw(snap)
@@ -227,6 +292,16 @@ class Panel:
             if key not in self._errors:
                 self._errors.add(key)
                 log.exception("panel %s update failed: %s", what, exc)
+
+
+def panel_token(host: str, insecure: bool) -> str | None:
+    """A fresh token for a panel on a non-loopback ``host``; None on loopback or with ``--insecure``."""
+    if is_loopback(host):
+        return None
+    if insecure:
+        print(f"WARNING: --insecure: the panel on {host} has no token.", file=sys.stderr, flush=True)
+        return None
+    return new_token()
 
 
 def _no_share_url(*_args: Any, **_kwargs: Any) -> None:
