@@ -1,5 +1,9 @@
-"""The CI soak (issue 14 §5): benchmarks/soak.py on hand_on_table and contact_sequence, shortened
-from the brief's 5 simulated minutes to 2 (CI's 15-minute budget; benchmarks/soak.py for longer)."""
+"""The CI soak (issue 14 §5): benchmarks/soak.py on hand_on_table and contact_sequence, both cores,
+shortened from the brief's 5 simulated minutes to 2.5 (CI's 15-minute budget; benchmarks/soak.py
+runs the hour). 2.5 minutes is past hand_on_table's known fall at 120.04 s of simulated time (the
+palm's normal force decays while standing still until the hand lifts: issue #9), which its test
+records as a strict expected failure, so the soak turns red the day that fall is fixed and the
+test must be made a plain one."""
 
 from __future__ import annotations
 
@@ -7,23 +11,37 @@ import json
 import subprocess
 import sys
 from pathlib import Path
+from typing import Any
 
 import pytest
 
 ROOT = Path(__file__).resolve().parents[2]
-MINUTES = 2.0  # simulated per scenario
+MINUTES = 2.5  # simulated per scenario
+
+
+@pytest.fixture(scope="module")
+def soak(tmp_path_factory: pytest.TempPathFactory) -> dict[str, dict[str, Any]]:
+    tmp = tmp_path_factory.mktemp("soak")
+    out = tmp / "soak.json"
+    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks/soak.py"), "hand_on_table", "contact_sequence",
+                           "--minutes", str(MINUTES), "--log-dir", str(tmp), "--json", str(out)],
+                          capture_output=True, text=True, timeout=1800)
+    assert out.is_file(), proc.stderr
+    return {r["scenario"]: r for r in json.loads(out.read_text())}
+
+
+def _stands(r: dict[str, Any]) -> None:
+    assert r["status"] == "completed" and not r["fell"], r
+    assert r["sim_time"] == pytest.approx(MINUTES * 60.0)
+    assert r["com_drift_mm"] is not None and r["memory_growth_pct"] is not None and r["log_mb"] > 0.0
 
 
 @pytest.mark.slow
-def test_short_soak_reports_and_meets_the_targets(tmp_path: Path) -> None:
-    out = tmp_path / "soak.json"
-    proc = subprocess.run([sys.executable, str(ROOT / "benchmarks/soak.py"), "hand_on_table", "contact_sequence",
-                           "--minutes", str(MINUTES), "--log-dir", str(tmp_path), "--json", str(out)],
-                          capture_output=True, text=True, timeout=1800)
-    assert proc.returncode == 0, proc.stderr
-    results = {r["scenario"]: r for r in json.loads(out.read_text())}
-    assert set(results) == {"hand_on_table", "contact_sequence"}
-    for r in results.values():
-        assert r["status"] == "completed" and not r["fell"], r
-        assert r["sim_time"] == pytest.approx(MINUTES * 60.0)
-        assert r["com_drift_mm"] is not None and r["memory_growth_pct"] is not None and r["log_mb"] > 0.0
+def test_contact_sequence_soak(soak: dict[str, dict[str, Any]]) -> None:
+    _stands(soak["contact_sequence"])
+
+
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True, reason="hand_on_table falls at 120.04 s standing still (the hand lifts; issue #9)")
+def test_hand_on_table_soak(soak: dict[str, dict[str, Any]]) -> None:
+    _stands(soak["hand_on_table"])
