@@ -38,6 +38,7 @@ class CoMConfig(TaskConfig):
 
 
 class CoMTask(Task):
+    fixed_dimension = 3
     """Centre-of-mass position task (3 rows, world axes)."""
 
     Config: ClassVar[type[TaskConfig]] = CoMConfig

@@ -40,6 +40,11 @@ class PostureTask(Task):
     """Joint-space posture task (rows: ``joints``)."""
 
     Config: ClassVar[type[TaskConfig]] = PostureConfig
+
+    @classmethod
+    def dimension(cls, config: TaskConfig) -> int | None:
+        joints = getattr(config, "joints", None)
+        return len(joints) if joints else None  # every QP joint: known with the robot only
     placo_kind: ClassVar[str | None] = "joints"
 
     def __init__(self, name: str, config: PostureConfig, model: RobotModel, ctl: Ctl = None) -> None:

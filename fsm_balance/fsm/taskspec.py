@@ -12,7 +12,7 @@ from typing import Any
 
 from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
-from fsm_balance.errors import Mark, MissingKeyError, TypeMismatchError, UnknownNameError
+from fsm_balance.errors import ConfigError, Mark, MissingKeyError, TypeMismatchError, UnknownNameError
 from fsm_balance.fsm.criteria import CompletionConfig
 
 
@@ -42,6 +42,11 @@ class TaskSpec:
                 rest.key_marks[k] = where(k)
         task_cls = registry.get(type_name)
         config = build(task_cls.Config, rest, mark=rest.mark, path=path, ctx=ctx)
+        dims = task_cls.dimension(config) if hasattr(task_cls, "dimension") else None
+        dim_weight = getattr(config, "dim_weight", None)
+        if dims is not None and isinstance(dim_weight, tuple) and len(dim_weight) != dims:
+            raise ConfigError(f"dimWeight has {len(dim_weight)} entries; a '{type_name}' task has {dims} rows (or give one number)",
+                              mark=where("dimWeight"), path=f"{path}.dimWeight")
         completion = None
         if "completion" in value:
             completion = build(CompletionConfig, value["completion"], mark=where("completion"), path=f"{path}.completion", ctx=ctx)

@@ -71,6 +71,12 @@ class Task:
     """Base class of every task type; see the module docstring."""
 
     Config: ClassVar[type[TaskConfig]] = TaskConfig
+    fixed_dimension: ClassVar[int | None] = None  # rows, when the type alone fixes them (checked against dimWeight at load)
+
+    @classmethod
+    def dimension(cls, config: TaskConfig) -> int | None:
+        """The task's row count from its config alone, or None when it needs the robot."""
+        return cls.fixed_dimension
     placo_kind: ClassVar[str | None] = None
 
     def __init__(self, name: str, config: TaskConfig, model: RobotModel, ctl: Ctl = None) -> None:
@@ -284,6 +290,10 @@ class FrameTask(Task):
 
     Config: ClassVar[type[TaskConfig]] = FrameTaskConfig
     rows: ClassVar[slice] = slice(0, 6)
+
+    @classmethod
+    def dimension(cls, config: TaskConfig) -> int | None:
+        return cls.rows.stop - cls.rows.start
 
     def __init__(self, name: str, config: FrameTaskConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)

@@ -126,3 +126,10 @@ def test_balance_input_weights_checked_at_load(value: str, needle: str) -> None:
     root = Path(__file__).resolve().parents[2]
     with pytest.raises(ConfigError, match=needle):
         load_every_variant(root / "configs" / "compliant_standing.yaml", [f"states.Compliant.P={value}"])
+
+
+@pytest.mark.parametrize(("task", "value"), [("com", "[1, 2]"), ("torso", "[1, 1, 1, 1]")])
+def test_task_dim_weight_length_checked_at_load(task: str, value: str) -> None:
+    root = Path(__file__).resolve().parents[2]
+    with pytest.raises(ConfigError, match="dimWeight has"):
+        load_scenario(root / "configs" / "hand_on_table.yaml", [f"states.Shift.tasks.{task}.dimWeight={value}"])
