@@ -17,9 +17,16 @@ import math
 import signal
 import sys
 import threading
+from collections.abc import Callable
 from pathlib import Path
 
-from fsm_balance.errors import EXIT_BAD_INPUT, EXIT_FAULT, EXIT_OK, FsmBalanceError, RuntimeFault
+from fsm_balance.errors import (
+    EXIT_BAD_INPUT,
+    EXIT_FAULT,
+    EXIT_OK,
+    FsmBalanceError,
+    RuntimeFault,
+)
 
 EXIT_INTERRUPTED = 130  # Ctrl-C before a run started (128 + SIGINT)
 
@@ -85,7 +92,9 @@ def _parser() -> argparse.ArgumentParser:
     for name, (_module, text) in _DELEGATED.items():
         sub.add_parser(name, help=f"{text} (see: fsm-balance {name} --help)", add_help=False)
 
-    from fsm_balance.sweep.cli import add_parsers  # sweep and tune (heavy imports only when they run)
+    from fsm_balance.sweep.cli import (
+        add_parsers,  # sweep and tune (heavy imports only when they run)
+    )
 
     add_parsers(sub)
     return parser
@@ -162,33 +171,28 @@ def _main(argv: list[str]) -> int:
     parser = _parser()
     if argv and argv[0] in _DELEGATED:
         module = importlib.import_module(_DELEGATED[argv[0]][0])
-        try:
-            return int(module.main(argv[1:]))
-        except RuntimeFault as exc:
-            print(f"error: fault while running: {exc}", file=sys.stderr)
-            return EXIT_FAULT
-        except FsmBalanceError as exc:
-            print(f"error: {exc}", file=sys.stderr)
-            return EXIT_BAD_INPUT
+        return _reporting(lambda: int(module.main(argv[1:])))
     args = parser.parse_args(argv)
     logging.basicConfig(level=logging.DEBUG if args.verbose else logging.INFO, format="%(levelname)s %(name)s: %(message)s")
+    commands: dict[str, Callable[[argparse.Namespace], int]] = {
+        "check": _cmd_check, "run": _cmd_run, "schema": _cmd_schema,
+        "sweep": lambda a: int(a.handler(a)), "tune": lambda a: int(a.handler(a)),
+    }
+    if args.command not in commands:
+        parser.error(f"unknown command {args.command}")
+    return _reporting(lambda: commands[args.command](args))
+
+
+def _reporting(call: Callable[[], int]) -> int:
+    """Run a command; a fault while running exits 4, any other project error 2 (one line, no traceback)."""
     try:
-        if args.command == "check":
-            return _cmd_check(args)
-        if args.command == "run":
-            return _cmd_run(args)
-        if args.command == "schema":
-            return _cmd_schema(args)
-        if args.command in ("sweep", "tune"):
-            return int(args.handler(args))
+        return call()
     except RuntimeFault as exc:
         print(f"error: fault while running: {exc}", file=sys.stderr)
         return EXIT_FAULT
     except FsmBalanceError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    parser.error(f"unknown command {args.command}")
-    return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

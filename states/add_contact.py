@@ -67,10 +67,11 @@ import pinocchio as pin
 from fsm_balance.balance.estimation import approach_key
 from fsm_balance.compliance.estimator_approach import first_estimate_from_approach
 from fsm_balance.config.strict import check, non_negative, positive, ref
-from fsm_balance.errors import ConfigError, RuntimeFault
+from fsm_balance.errors import RuntimeFault
 from fsm_balance.fsm.api import Ctl
 from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
+from fsm_balance.fsm.sensors import require_force_sensor
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
 
 
@@ -133,15 +134,8 @@ class AddContact(State):
     def validate_definition(cls, definition: StateDef, library: StateLibrary) -> None:
         """``force`` needs an F/T sensor on ``surface`` in the robot module (a load-time check, so
         ``fsm-balance check`` reports it with the file:line of the state's ``force``)."""
-        module = library.ctx.services.get("module")
-        cfg = definition.config
-        if module is None or cfg.force is None:
-            return
-        sensed = {fs.surface for fs in module.config.force_sensors.values()}
-        if cfg.surface not in sensed:
-            raise ConfigError(f"surface '{cfg.surface}' has no force sensor (sensed: {', '.join(sorted(sensed)) or 'none'}); "
-                              "give one in the robot module or set force: null",
-                              mark=definition.raw.mark_of("force"), path=f"states.{definition.name}.force")
+        if definition.config.force is not None:
+            require_force_sensor(definition, library, definition.config.surface, "force")
 
     def start(self, ctl: Ctl) -> None:
         cfg = self.config
