@@ -27,6 +27,7 @@ from fsm_balance.gui.scene import FORCE_SCALE, node_name
 from fsm_balance.gui.snapshot import PlotBuffer, Snapshot, TaskView
 
 if TYPE_CHECKING:
+    from fsm_balance.control.controller import Controller
     from fsm_balance.gui.panel import Panel
 
 PUSH_DIRECTIONS = ("forward", "backward", "left", "right", "free")
@@ -60,7 +61,7 @@ def push_force(q: np.ndarray, direction: str, magnitude: float, free: tuple[floa
     return magnitude * d / norm
 
 
-def _task(ctl: Any, name: str) -> Any:
+def _task(ctl: Controller, name: str) -> Any:
     for t in ctl.solver.tasks:
         if t.name == name:
             return t

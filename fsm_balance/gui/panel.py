@@ -22,18 +22,39 @@ import sys
 import threading
 import time
 from collections import deque
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import viser
 
 from fsm_balance.gui.camera import scene_view
 from fsm_balance.gui.elements import ElementFolders
-from fsm_balance.gui.folders import FsmFolder, PlotsFolder, PushFolder, SceneFolder, TasksFolder
-from fsm_balance.gui.messages import HOST_LOGGER, ControllerMessages, MessageLog, MessagesFolder, PanelLogHandler
-from fsm_balance.gui.host import DEFAULT_HOST, PanelError, check_bind, is_loopback, resolve_host
+from fsm_balance.gui.folders import (
+    FsmFolder,
+    PlotsFolder,
+    PushFolder,
+    SceneFolder,
+    TasksFolder,
+)
+from fsm_balance.gui.host import (
+    DEFAULT_HOST,
+    PanelError,
+    check_bind,
+    is_loopback,
+    resolve_host,
+)
+from fsm_balance.gui.messages import (
+    HOST_LOGGER,
+    ControllerMessages,
+    MessageLog,
+    MessagesFolder,
+    PanelLogHandler,
+)
 from fsm_balance.gui.scene import GhostRobot, Overlays, WorldView, build_display_model
 from fsm_balance.gui.snapshot import Sampler, Snapshot
 from fsm_balance.gui.token_proxy import TokenProxy, new_token
+
+if TYPE_CHECKING:  # the controller imports MuJoCo and the whole stack
+    from fsm_balance.control.controller import Controller
 
 __all__ = ["Panel", "PanelError", "panel_token", "resolve_host"]
 
@@ -50,7 +71,7 @@ class Panel:
     PLOT_HZ = 5.0
     STATUS_HZ = 2.0
 
-    def __init__(self, ctl: Any, host: str = DEFAULT_HOST, port: int = 8080, token: str | None = None) -> None:
+    def __init__(self, ctl: Controller, host: str = DEFAULT_HOST, port: int = 8080, token: str | None = None) -> None:
         check_bind(host)
         self.ctl = ctl
         self.host = host
@@ -89,7 +110,7 @@ class Panel:
             return True
         return False
 
-    def attach(self, ctl: Any) -> None:
+    def attach(self, ctl: Controller) -> None:
         """Follow a new controller (after Reset); call between ticks, from the loop's thread."""
         old = self.ctl
         if self.sampler in old.tick_hooks:
@@ -103,7 +124,7 @@ class Panel:
         ctl.tick_hooks.extend((self.sampler, self._ctl_messages))
         self.sampler.publish(ctl)
 
-    def rebuild(self, ctl: Any) -> None:
+    def rebuild(self, ctl: Controller) -> None:
         """Follow a controller of another scenario (``--watch`` reloaded it): the scene, the FSM
         buttons and every folder are built again for it and the open tabs follow without a page
         reload; the messages are kept. Call between ticks, from the loop's thread."""

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 from collections.abc import Iterable
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import mujoco
 import numpy as np
@@ -35,7 +35,15 @@ import viser
 
 from fsm_balance.gui.host import PanelError
 from fsm_balance.gui.snapshot import ContactView, Snapshot
-from fsm_balance.sim.scene import VISUAL_GROUP, SceneInfo, build_scene, qpos_from_pinocchio
+from fsm_balance.sim.scene import (
+    VISUAL_GROUP,
+    SceneInfo,
+    build_scene,
+    qpos_from_pinocchio,
+)
+
+if TYPE_CHECKING:  # the controller imports MuJoCo and the whole stack
+    from fsm_balance.control.controller import Controller
 
 FORCE_SCALE = 0.001  # [m/N] length of a force arrow
 PUSH_SCALE = 0.002  # [m/N] length of a push arrow
@@ -50,7 +58,7 @@ POSITION_EPS = 2e-4  # [m] a body that moved less than this since it was last se
 ROTATION_EPS = 1e-6  # 1 - |<q_sent, q>| (about 0.16 degrees)
 
 
-def build_display_model(ctl: Any) -> tuple[mujoco.MjModel, SceneInfo]:
+def build_display_model(ctl: Controller) -> tuple[mujoco.MjModel, SceneInfo]:
     """The simulator's scene with the URDF visual meshes; body order identical to ``ctl.sim.model``."""
     cfg = dataclasses.replace(ctl.sim.config, visual_meshes=True)
     model, info = build_scene(ctl.module, cfg, ctl.sim.environment, ctl.robot.standing_q())
