@@ -17,6 +17,7 @@ environment:
     linear_damping: 500.0       # [N.s/m]
     angular_stiffness: 1500.0   # [N.m/rad]
     angular_damping: 7.0        # [N.m.s/rad]
+balance: {state: Compliant}            # the persistent balance from the first tick (its config: states.Compliant); --set balance.enabled=false: only in its state
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}

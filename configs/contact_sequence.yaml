@@ -29,6 +29,7 @@ solver:
   # a stiffer posture keeps the free arm and the waist where they are: with the default (10, 1)
   # the QP swings the free arm to move the CoM, and the hand misses its rail
   posture: {weight: 100.0, stiffness: 10.0}
+balance: {state: Balance}            # the persistent balance from the first tick (its config: states.Balance); --set balance.enabled=false: only in its state
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}

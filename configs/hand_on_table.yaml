@@ -5,8 +5,9 @@
 # on 3 compliant contacts (feet on pads, hand on the padded table) and the torso is pushed
 # backwards.
 #   fsm-balance run configs/hand_on_table.yaml
-#   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=Rigid      # rigid-contact stabilizer (feet only)
-#   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=NoBalance  # no balance controller
+#   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=Rigid      # rigid-contact stabilizer (feet only; the persistent balance off)
+#   fsm-balance run configs/hand_on_table.yaml --set balance.enabled=false          # the compliant balance only in the Balance state (as before)
+#   fsm-balance run configs/hand_on_table.yaml --set balance.enabled=false --set states.Balance.base=NoBalance  # no balance controller
 #   fsm-balance run configs/hand_on_table.yaml --set StepByStep=true               # wait for "Next state" (panel)
 #   fsm-balance run configs/hand_on_table.yaml --set robot=talos                   # the robots.talos section below
 robot: jvrc1
@@ -31,6 +32,10 @@ environment:
       position: [0.33, -0.15, 0.425]  # every arm joint >= 18 % of its range from its limits
       pad: {linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0, thickness: 0.02}
       surfaces: {TableTop: top}   # the pad's rest top face; the palm lands on its centre
+# The compliant balance runs from the first tick to the last, under every state (mc_rtc's stabilizer):
+# the Compliant definition below is its config. The motion states' com tasks give it its moving CoM
+# reference; AddContact gives it the hand. A state of type RigidStabilizer in the FSM turns it off.
+balance: {state: Compliant}
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}

@@ -10,6 +10,7 @@ simulation:
   control_mode: position        # or torque
 environment:
   floor: {type: rigid}
+balance: {state: Compliant}            # the persistent balance from the first tick (its config: states.Compliant); --set balance.enabled=false: only in its state
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}

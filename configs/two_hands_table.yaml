@@ -30,6 +30,7 @@ environment:
       surfaces: {RightRailTop: top}
 solver:
   posture: {weight: 100.0, stiffness: 10.0}   # arms and waist stay put (see contact_sequence.yaml)
+balance: {state: Compliant}            # the persistent balance from the first tick (its config: states.Compliant); --set balance.enabled=false: only in its state
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}

@@ -4,7 +4,10 @@ mc_rtc semantics: tasks without ``completion`` do not block; with none at all th
 completes at once. ``outputCriteriaTasks`` builds the output from those tasks' criteria
 (``Reach=eval, Hold=timeout``); otherwise the output is OK. ``RemovePostureTask`` takes the
 controller's posture task out while the state runs. A CoM task's target becomes the run's
-CoM reference (``ctl.com_reference``, the summary's CoM error) while the state runs.
+CoM reference (``ctl.com_reference``, the summary's CoM error) while the state runs. With the
+persistent balance running (``ctl.balance``), a CoM task is handed to it instead of joining the
+QP: its target (and target rate) becomes the balance's moving CoM reference, so the motion and
+the balance do not compete (mc_rtc: a motion gives the stabilizer its CoM target).
 """
 
 from __future__ import annotations
@@ -44,9 +47,15 @@ class MetaTasks(State):
     def start(self, ctl: Any) -> None:
         self.tasks: dict[str, Any] = {}
         self.criteria: dict[str, CompletionCriteria] = {}
+        self.handed: list[Any] = []  # CoM tasks handed to the persistent balance
+        balance = getattr(ctl, "balance", None)
         for tname, spec in self.config.tasks.items():
             task = ctl.make_task(tname, spec)
-            self.add_task(ctl, task)
+            if balance is not None and balance.running and getattr(type(task), "placo_kind", None) == "com":
+                balance.follow_com(task)
+                self.handed.append(task)
+            else:
+                self.add_task(ctl, task)
             self.tasks[tname] = task
             if spec.completion is not None:
                 self.criteria[tname] = CompletionCriteria(spec.completion, ctl.dt)
@@ -70,6 +79,8 @@ class MetaTasks(State):
         return True
 
     def teardown(self, ctl: Any) -> None:
+        for task in self.handed:
+            ctl.balance.release_com(task)
         if self.config.remove_posture_task:
             ctl.solver.add_task(ctl.posture_task)
 

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
-from typing import Any, Literal
+from typing import Any, ClassVar, Literal
 
 import numpy as np
 
@@ -74,6 +74,7 @@ class RigidStabilizer(State):
     """mc_rtc's LIPM stabilizer under the rigid-contact assumption (see the module docstring)."""
 
     Config = RigidStabilizerConfig
+    replaces_balance: ClassVar[bool] = True  # a scenario whose FSM runs it keeps the persistent balance off
 
     @classmethod
     def validate_definition(cls, definition: Any, library: Any) -> None:

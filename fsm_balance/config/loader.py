@@ -159,9 +159,26 @@ def load_scenario(path: str | Path, overrides: Iterable[str] = ()) -> Scenario:
         if v is not None and not isinstance(v, MarkedMap):
             raise TypeMismatchError("expected a mapping of state name -> configuration", mark=tree.mark_of(k), path=k)
     library = build_library(states_raw, configs_raw, state_registry, ctx)
+    _check_balance(config, tree, library)
     transitions = parse_transitions(tree.get("transitions"), library, mark=tree.mark_of("transitions"))
     init = check_init(tree.get("init"), transitions, library, mark=tree.mark_of("init") if "init" in tree else tree.mark)
     return Scenario(yaml_path, config, tree, module, state_registry, task_registry, library, transitions, init, library.ctx, overrides)
+
+
+def _check_balance(config: ScenarioConfig, tree: MarkedMap, library: StateLibrary) -> None:
+    """``balance: {state: X}``: X is a state whose type drives the balance component (its class
+    sets ``balance_component``), else a ConfigError at the key's line."""
+    if config.balance is None or config.balance.state is None:
+        return
+    raw = tree.get("balance")
+    mark = raw.mark_of("state") if isinstance(raw, MarkedMap) and "state" in raw else tree.mark_of("balance")
+    name = config.balance.state
+    if name not in library:
+        raise UnknownNameError("state", name, library.names(), mark=mark, path="balance.state")
+    d = library.definition(name)
+    if not getattr(d.cls, "balance_component", False):
+        raise ConfigError(f"balance.state '{name}' is a {d.type_name}: the balance component takes a CompliantBalance state",
+                          mark=mark, path="balance.state")
 
 
 def describe(scenario: Scenario) -> dict[str, Any]:

@@ -2,7 +2,7 @@
 
 Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``perturbations``,
 ``StatesPaths``, ``TasksPaths``, ``StepByStep``, ``init``, ``states``, ``configs``,
-``transitions``, ``contacts``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
+``transitions``, ``contacts``, ``balance``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
 :mod:`fsm_balance.fsm.loader` (they need the state registry); the rest is built here.
 """
 
@@ -15,6 +15,19 @@ from fsm_balance.config.strict import check, key, positive
 from fsm_balance.fsm.state import ContactSpec
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
 from fsm_balance.solver.qp import SolverConfig
+
+
+@dataclass(frozen=True, kw_only=True)
+class BalanceKeyConfig:
+    """``balance:`` the persistent balance component (``fsm_balance/balance/component.py``), run by the
+    controller from the first tick to the last under every state, like mc_rtc's stabilizer.
+
+    ``state`` names a state definition of type ``CompliantBalance`` (checked at load time by the
+    FSM loader): its config is the component's. ``enabled: false`` (or no ``balance`` key) turns it
+    off; the FSM's balance states then run as states."""
+
+    state: str | None = None  # a CompliantBalance state definition
+    enabled: bool = True
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -34,6 +47,7 @@ class ScenarioConfig:
     configs: Any = None  # validated by fsm.loader
     transitions: Any = None  # validated by fsm.loader
     contacts: tuple[ContactSpec, ...] = ()
+    balance: BalanceKeyConfig | None = None  # the persistent balance component; None: off
     robots: Any = None  # per-robot sections, merged by the loader (``robots: {talos: {...}}``)
     control_modes: Any = None  # per-control-mode sections (``control_modes: {torque: {...}}``)
 
@@ -45,4 +59,6 @@ class ScenarioConfig:
         ratio = self.timestep / self.simulation.timestep
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             return [("timestep", f"the control period ({self.timestep} s) must be a multiple of simulation.timestep ({self.simulation.timestep} s)")]
+        if self.balance is not None and self.balance.enabled and self.balance.state is None:
+            return [("balance", "name the balance's state definition: balance: {state: <a CompliantBalance state>}")]
         return []

@@ -23,6 +23,7 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from fsm_balance.balance.component import BalanceComponent, from_scenario
 from fsm_balance.config.loader import Scenario
 from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
@@ -116,6 +117,7 @@ class Controller(FsmHost):
         self.executor = Executor(scenario.library, scenario.transitions, scenario.init, step_by_step=cfg.step_by_step,
                                  on_event=self.fsm_event)  # `configs:` overrides are merged in the library
         self.register_executor(self.executor)
+        self.balance: BalanceComponent | None = from_scenario(self)  # the persistent balance (``balance:``), run after the FSM
 
     # -- services for states ---------------------------------------------------------------
     def new_task(self, type_name: str, name: str, raw: dict[str, Any]) -> Any:
@@ -209,6 +211,8 @@ class Controller(FsmHost):
         self.robot.update(self.q, self.v)
         timer.mark("observe")
         self.executor.run(self, keep_state=True)
+        if self.balance is not None:
+            self.balance.run(self)
         timer.mark("fsm")
         SOLVER_CALL.lap()  # only this tick's solver calls count
         result = self.solver.solve()

@@ -1,0 +1,292 @@
+"""The persistent compliant balance (thesis fig. 3.7 / 5.2), like mc_rtc's stabilizer under every motion.
+
+:class:`BalanceComponent` drives one :class:`~fsm_balance.balance.CompliantLaw` from the first tick
+to the last: the controller calls :meth:`BalanceComponent.run` every tick after the FSM states ran
+and before the QP (``balance: {state: <name>}`` in the scenario, :func:`from_scenario`). It owns
+
+- its tasks: one ``contact_acceleration`` task per balanced contact (their kinematic contact rows
+  released after the capture) and the CoM / base-orientation PD tasks of eq. 5.7–5.8;
+- its telemetry (source = the component; removed by :meth:`stop`);
+- the contact set: it follows the controller's (AddContact / RemoveContact), re-capturing the
+  reference with the switch blend at every change;
+- the CoM reference: a motion state's ``com`` task is handed to it (:meth:`follow_com`) instead
+  of pulling the CoM in the QP. The law is evaluated on the observation seen from the moving
+  reference (:mod:`~fsm_balance.balance.component_reference`) and re-linearised — the reduced
+  model and gain re-captured around c*(t) with the switch blend — every ``relinearize_period``
+  while the reference moves faster than ``moving_speed``.
+
+The ``CompliantBalance`` state owns one of these when the FSM uses it as a state; with the
+persistent component running it only hands its config over.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import logging
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
+from fsm_balance.balance.compliant_telemetry import register_telemetry
+from fsm_balance.balance.component_config import CompliantBalanceConfig
+from fsm_balance.balance.component_reference import (
+    CoMTarget,
+    MovingReference,
+    around,
+    relative_observation,
+    relative_reference,
+    true_geometry,
+)
+from fsm_balance.balance.driving import CompositeInertia, observe, release, restore
+from fsm_balance.balance.observation import BalanceObservation
+from fsm_balance.balance.predicted_wrench import PredictedWrenchLimits
+from fsm_balance.errors import ConfigError
+from fsm_balance.solver.task import Task
+
+if TYPE_CHECKING:
+    from fsm_balance.control.controller import Controller
+
+log = logging.getLogger("fsm_balance.balance")
+
+
+class BalanceComponent:
+    """See the module docstring. ``name`` prefixes its tasks and names it on the panel."""
+
+    def __init__(self, name: str, config: CompliantBalanceConfig, ctl: Controller) -> None:
+        self.name = name
+        self.config = config
+        self.law = CompliantLaw(config, dt=ctl.dt, capture_at_once=ctl.control_mode == "torque")
+        self.enabled = config.enabled
+        self._rng = np.random.default_rng(0)
+        self._inertia = CompositeInertia(ctl.real.model)
+        pd = {k: {"weight": c.weight, "stiffness": c.stiffness, "damping": c.damping} for k, c in (("com", config.com_task), ("base", config.base_task))}
+        self.com_task = ctl.task_of("com", f"{name}_com", **pd["com"])
+        self.base_task = ctl.task_of("orientation", f"{name}_base", body=ctl.module.root_link, **pd["base"])
+        self.tasks: list[Task] = []  # every task of this component now in the solver
+        self.contact_tasks: dict[str, Any] = {}  # the balanced contacts' tasks
+        self.frames: dict[str, Any] = {}  # every contact task made: the previous law's kinematics during a blend
+        self.active: tuple[str, ...] = ()
+        self.observation: BalanceObservation | None = None  # as seen from the moving reference
+        self.command: BalanceCommand | None = None
+        self.reference = MovingReference(ctl.robot.com())
+        self.last_capture = -np.inf  # [s]
+        self.gain_ms: list[float] = []  # [ms] every capture's gain time
+        self.relinearizations = 0
+        self.running = False
+
+    # -- lifecycle -------------------------------------------------------------------------------
+    def start(self, ctl: Controller) -> None:
+        for task in (self.com_task, self.base_task):
+            self._add(ctl, task)
+        self.running = True
+        ctl.com_reference = ctl.real.com().copy()
+        self._register(ctl)
+
+    def stop(self, ctl: Controller) -> None:
+        """Remove the tasks, the wrench rows and the telemetry; give the contacts back."""
+        for task in list(self.tasks):
+            ctl.solver.remove_task(task)
+        self.tasks.clear()
+        ctl.solver.remove_constraint(f"{self.name}_wrench")
+        restore(ctl, self.active)
+        ctl.logger.remove(self)
+        ctl.gui.remove(self)
+        self.running = False
+
+    def _add(self, ctl: Controller, task: Task) -> None:
+        ctl.solver.add_task(task)
+        self.tasks.append(task)
+
+    def _remove(self, ctl: Controller, task: Task) -> None:
+        ctl.solver.remove_task(task)
+        self.tasks.remove(task)
+
+    # -- references from the motion states -------------------------------------------------------
+    def follow_com(self, task: CoMTarget) -> None:
+        """A motion state's com task: its target becomes the balance's CoM reference."""
+        self.reference.follow(task)
+
+    def release_com(self, task: CoMTarget) -> None:
+        self.reference.release(task)
+
+    def configure(self, ctl: Controller, config: CompliantBalanceConfig) -> None:
+        """A ``CompliantBalance`` state hands its config over: used from the next capture, now."""
+        if config == self.config:
+            return
+        self.config = self.law.config = config
+        self.enabled = config.enabled
+        if self.law.captured:
+            self.capture(ctl, self.observe(ctl))
+
+    # -- the contact set -------------------------------------------------------------------------
+    def wanted_contacts(self, ctl: Controller) -> tuple[str, ...]:
+        current = [c.robot_surface for c in ctl.contacts.values()]
+        return tuple(s for s in self.config.contacts if s in current) if self.config.contacts else tuple(current)
+
+    def _sync_contacts(self, ctl: Controller) -> bool:
+        """Follow the controller's contact set; True when it changed (a new reference is due)."""
+        wanted = self.wanted_contacts(ctl)
+        if wanted == self.active:
+            return False
+        for s in [s for s in self.active if s not in wanted]:
+            self._remove(ctl, self.contact_tasks.pop(s))
+        for s in [s for s in wanted if s not in self.active]:
+            task = ctl.task_of("contact_acceleration", f"{self.name}_{s}", surface=s, weight=self.config.contact_weight)
+            self.contact_tasks[s] = self.frames[s] = task
+            self._add(ctl, task)
+        restore(ctl, tuple(s for s in self.active if s not in wanted))
+        self.active = wanted
+        if ctl.control_mode == "torque":  # compliant feet move: no rigid kinematic rows in torque mode
+            release(ctl, wanted)
+        return True
+
+    # -- observation -----------------------------------------------------------------------------
+    def world_wrench(self, ctl: Controller, surface: str) -> tuple[np.ndarray, np.ndarray]:
+        """Measured wrench on the robot at ``surface``, world axes (about the surface origin), noise added."""
+        w = ctl.measured_wrench(surface)
+        if w is None:
+            raise ConfigError(f"{self.name}: surface '{surface}' has no force sensor; the balance needs one per contact")
+        f, t = np.asarray(w[0], float), np.asarray(w[1], float)
+        if self.config.force_noise > 0:
+            f = f + self._rng.normal(0.0, self.config.force_noise, 3)
+        if self.config.torque_noise > 0:
+            t = t + self._rng.normal(0.0, self.config.torque_noise, 3)
+        R = ctl.real.frame_pose(surface)[0]
+        return R @ f, R @ t
+
+    def observe(self, ctl: Controller) -> BalanceObservation:
+        """The law's observation, seen from the moving reference."""
+        measured = self.config.contact_feedback == "measured" and ctl.control_mode == "position"
+        obs = observe(ctl, self.frames, self.law.observed_surfaces(self.active), lambda s: self.world_wrench(ctl, s),
+                      measured_kinematics=measured, base_frame=self.base_task.frame, inertia=self._inertia)
+        return relative_observation(obs, self.reference.offset, self.reference.velocity)
+
+    # -- captures --------------------------------------------------------------------------------
+    def capture(self, ctl: Controller, obs: BalanceObservation, *, relinearize: bool = False) -> None:
+        """Take ``obs`` (relative to the moving reference) as the reference of the balanced contacts
+        and recompute the gain; with ``relinearize`` keep the reference CoM and the PD targets (only
+        the reduced model and the gain move to c*(t): the tracking error is not forgotten)."""
+        offset = self.reference.offset
+        geometry = true_geometry(obs, offset)
+        if relinearize and self.law.reference is not None and self.law.targets is not None:
+            geometry = dataclasses.replace(around(geometry, self.law.reference.com + offset),
+                                           plan_com=self.law.targets.com, plan_base_rotation=self.law.targets.base_rotation)
+        gain = self.law.capture(geometry, self.active)
+        feedback = self.law.feedback
+        self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, offset, obs.base_rotation))
+        self.last_capture = obs.time
+        self.gain_ms.append(gain.ms)
+        self._hold_targets()
+        release(ctl, self.active)
+        c = self.config.constraints
+        if c.any and not ctl.solver.has_constraint(f"{self.name}_wrench"):
+            ctl.solver.add_constraint(PredictedWrenchLimits(
+                f"{self.name}_wrench", self.law, c, measured_wrench=ctl.measured_wrench, observed=ctl.real,
+                half_extents={s: ctl.module.surfaces[s].half_extents for s in ctl.module.surfaces}))
+        ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(self.active), "gain_ms": gain.ms, "method": gain.method})
+        ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_ms_max": max(self.gain_ms), "gain_method": gain.method,
+                                           "captures": gain.count, "relinearizations": self.relinearizations,
+                                           "contacts": list(self.active), "nx": gain.nx}
+        self._register(ctl)
+
+    def _relinearize_due(self, obs: BalanceObservation) -> bool:
+        period = self.config.relinearize_period
+        return (period is not None and self.law.captured and self.law.blend is None
+                and float(np.linalg.norm(self.reference.velocity)) > self.config.moving_speed
+                and obs.time - self.last_capture >= period)
+
+    # -- the tick --------------------------------------------------------------------------------
+    def run(self, ctl: Controller) -> None:
+        self.reference.step(ctl.dt)
+        changed = self._sync_contacts(ctl)
+        if ctl.control_mode == "torque":
+            self._feed_measured_wrenches(ctl)
+        obs = self.observation = self.observe(ctl)
+        if changed and self.law.captured:
+            self.capture(ctl, obs)
+        elif self._relinearize_due(obs):
+            self.relinearizations += 1
+            self.capture(ctl, obs, relinearize=True)
+        if not self.law.captured:
+            self._hold_still()
+            if self.law.waiting(obs):
+                self.capture(ctl, obs)
+        self.command = None
+        if self.law.captured and self.enabled:
+            self._apply(self.law.command(obs))
+        else:
+            self._hold_still()
+            self._hold_targets()
+        ctl.com_reference = (self.law.reference.com if self.law.captured else ctl.real.com()) + self.reference.offset
+
+    def _hold_still(self) -> None:
+        for task in self.contact_tasks.values():
+            task.set_world_acceleration(np.zeros(3), np.zeros(3))
+
+    def _hold_targets(self) -> None:
+        """The PD targets (eq. 5.7–5.8) back in world coordinates: the law's, moved with c*(t)."""
+        r = self.reference
+        com = self.law.targets.com if self.law.targets is not None else r.origin
+        self.com_task.set_target(com + r.offset)
+        self.com_task.set_target_velocity(r.velocity)
+        self.com_task.set_target_acceleration(r.acceleration)
+        if self.law.targets is not None:
+            self.base_task.set_target(self.law.targets.base_rotation)
+
+    def _apply(self, cmd: BalanceCommand) -> None:
+        """Eq. 5.5–5.6 with the PD tasks' accelerations; then the PD targets move on (eq. 5.7–5.8)."""
+        self.command = cmd
+        com_acc = self.com_task.desired_acceleration()
+        base_wdot = self.base_task.desired_acceleration()
+        for s, u in cmd.accelerations.items():
+            task = self.contact_tasks[s]
+            task.set_com_frame_acceleration(u[:3], u[3:], com_acc, base_wdot)
+            if cmd.scale[s] != 1.0:
+                a = cmd.scale[s] * task.target_acceleration
+                task.set_world_acceleration(a[:3], a[3:])
+        self._hold_targets()
+
+    def _feed_measured_wrenches(self, ctl: Controller) -> None:
+        """Torque mode: the floating-base equation uses the F/T wrenches of the balanced contacts
+        (eq. 3.16 with the measured F_B), not free wrench variables a rigid-contact QP would pick."""
+        for s in self.active:
+            w = ctl.measured_wrench(s)
+            if w is not None and ctl.solver.has_contact(s):
+                ctl.solver.contact(s).measured_wrench = np.concatenate([np.asarray(w[0], float), np.asarray(w[1], float)])
+
+    def recompute(self, ctl: Controller) -> float:
+        """Recompute the gain around the current state (after a tuning change) [ms]."""
+        if self.law.captured:
+            self.capture(ctl, self.observe(ctl))
+        return self.law.gain.ms if self.law.gain is not None else 0.0
+
+    def _register(self, ctl: Controller) -> None:
+        """(Re-)register the log entries and panel elements for the current contact set."""
+        ctl.logger.remove(self)
+        ctl.gui.remove(self)
+        register_telemetry(self, ctl)
+
+
+def replaced(ctl: Controller) -> str | None:
+    """A state of the FSM whose type is a balance of its own (``replaces_balance``, e.g. the rigid
+    baseline ``RigidStabilizer`` put under ``Balance`` by ``--set``), or None."""
+    library = ctl.scenario.library
+    names = {ctl.scenario.init} | {n for t in ctl.scenario.transitions for n in (t.source, t.target)}
+    return next((n for n in sorted(names) if getattr(library.definition(n).cls, "replaces_balance", False)), None)
+
+
+def from_scenario(ctl: Controller) -> BalanceComponent | None:
+    """The component the scenario's ``balance:`` key asks for (started), or None: no key,
+    ``enabled: false``, or an FSM that runs a balance of its own (:func:`replaced`: the
+    comparison baselines run as they would alone). The key was checked at load time."""
+    key = ctl.config.balance
+    if key is None or not key.enabled or key.state is None:
+        return None
+    other = replaced(ctl)
+    if other is not None:
+        log.info("balance component off: state '%s' runs a balance of its own", other)
+        return None
+    component = BalanceComponent("balance", ctl.scenario.library.definition(key.state).config, ctl)
+    component.start(ctl)
+    return component

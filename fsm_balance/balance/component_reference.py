@@ -1,0 +1,119 @@
+"""The balance component's moving CoM reference c*(t) and the observation seen from it.
+
+A motion state's ``com`` task (tasks/com.py) does not pull the CoM in the QP while the balance
+component runs: it hands its target to :class:`MovingReference`, which integrates the motion the
+task's PD would have asked of the CoM,
+
+    c̈* = k (c_target − c*) + d (ċ_target − ċ*) + c̈_target          (the task's a_des, eq. 5.7)
+
+with the task's stiffness k [1/s²] and damping d [1/s], semi-implicit Euler at the control
+period. δ(t) = c*(t) − c*(0) is the reference's displacement since the component started.
+
+The law then linearises around the moving reference without being changed itself:
+:func:`relative_observation` expresses the observation in the frame that moves with δ,
+
+    c ← c − δ,  ċ ← ċ − ċ*,  p_i ← p_i + Rᵀ δ,  ṗ_i ← ṗ_i + Rᵀ ċ*,  c_plan ← c_plan − δ
+
+(p_i, ṗ_i: contact i's CoM-frame position and velocity, base axes; wrenches unchanged), so
+x^Δ = (c − c*(t), …, ċ − ċ*(t), per contact p − p*(t), …) with p*(t) = p*_capture − Rᵀ(δ(t) − δ_capture).
+A capture linearises the reduced model on the real geometry (:func:`true_geometry`: the lever
+arms from the reference CoM at that moment) and stores its reference in the moving frame
+(:func:`relative_reference`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from typing import Protocol
+
+import numpy as np
+
+from fsm_balance.balance.feedback import BalanceReference
+from fsm_balance.balance.observation import BalanceObservation
+
+
+class CoMTarget(Protocol):
+    """What a handed-over com task gives: its target, rate and gains (tasks/com.py)."""
+
+    target: np.ndarray  # [m] world
+    target_velocity: np.ndarray  # [m/s]
+    target_acceleration: np.ndarray  # [m/s^2]
+    stiffness: float  # [1/s^2]
+    damping: float  # [1/s]
+
+
+class MovingReference:
+    """c*(t), ċ*(t), c̈*(t) following the com tasks handed over (the last one handed wins)."""
+
+    def __init__(self, start: np.ndarray) -> None:
+        self.origin = np.array(start, dtype=float)  # [m] c*(0)
+        self.position = self.origin.copy()  # [m] c*
+        self.velocity = np.zeros(3)  # [m/s] ċ*
+        self.acceleration = np.zeros(3)  # [m/s^2] c̈*
+        self.sources: list[CoMTarget] = []
+
+    @property
+    def offset(self) -> np.ndarray:
+        """δ = c* − c*(0) [m]."""
+        return self.position - self.origin
+
+    @property
+    def moving(self) -> bool:
+        return bool(self.sources) or float(np.linalg.norm(self.velocity)) > 0.0
+
+    def follow(self, task: CoMTarget) -> None:
+        self.sources.append(task)
+
+    def release(self, task: CoMTarget) -> None:
+        """The task's state ended: the reference stops where it is (velocity and acceleration to 0)."""
+        if task in self.sources:
+            self.sources.remove(task)
+        if not self.sources:
+            self.velocity = np.zeros(3)
+            self.acceleration = np.zeros(3)
+
+    def step(self, dt: float) -> None:
+        """Advance by ``dt`` [s] towards the current source's target."""
+        if not self.sources:
+            return
+        t = self.sources[-1]
+        self.acceleration = (t.stiffness * (np.asarray(t.target, float) - self.position)
+                             + t.damping * (np.asarray(t.target_velocity, float) - self.velocity)
+                             + np.asarray(t.target_acceleration, float))
+        self.velocity = self.velocity + self.acceleration * dt
+        self.position = self.position + self.velocity * dt
+
+
+def relative_observation(obs: BalanceObservation, offset: np.ndarray, velocity: np.ndarray) -> BalanceObservation:
+    """``obs`` in the frame moving with the reference (module docstring); ``offset`` δ [m],
+    ``velocity`` ċ* [m/s], world axes."""
+    Rt = obs.base_rotation.T
+    contacts = tuple(dataclasses.replace(c, position=c.position + Rt @ offset, velocity=c.velocity + Rt @ velocity)
+                     for c in obs.contacts)
+    return dataclasses.replace(obs, com=obs.com - offset, com_velocity=obs.com_velocity - velocity,
+                               plan_com=obs.plan_com - offset, contacts=contacts)
+
+
+def around(obs: BalanceObservation, com: np.ndarray) -> BalanceObservation:
+    """``obs`` with its CoM at ``com`` [m] and the contacts' CoM-frame positions measured from it:
+    a re-linearisation keeps the current reference CoM (the tracking error is not forgotten)."""
+    Rt = obs.base_rotation.T
+    shift = Rt @ (obs.com - np.asarray(com, float))
+    contacts = tuple(dataclasses.replace(c, position=c.position + shift) for c in obs.contacts)
+    return dataclasses.replace(obs, com=np.array(com, dtype=float), contacts=contacts)
+
+
+def true_geometry(obs: BalanceObservation, offset: np.ndarray) -> BalanceObservation:
+    """The inverse of :func:`relative_observation` for the CoM and the contact positions (the
+    reduced model's lever arms are the real ones); ``plan_com`` stays relative."""
+    Rt = obs.base_rotation.T
+    contacts = tuple(dataclasses.replace(c, position=c.position - Rt @ offset) for c in obs.contacts)
+    return dataclasses.replace(obs, com=obs.com + offset, contacts=contacts)
+
+
+def relative_reference(reference: BalanceReference, offset: np.ndarray, rotation: np.ndarray) -> BalanceReference:
+    """A reference captured on :func:`true_geometry` back in the moving frame: c* − δ, p* + Rᵀ δ
+    (``rotation`` R, world <- base, of the capture)."""
+    shift = rotation.T @ offset
+    kinematics = {s: (p + shift, R) for s, (p, R) in reference.kinematics.items()}
+    return dataclasses.replace(reference, com=reference.com - offset, kinematics=kinematics)
