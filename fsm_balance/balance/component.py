@@ -13,7 +13,9 @@ and before the QP (``balance: {state: <name>}`` in the scenario, :func:`from_sce
   of pulling the CoM in the QP. The law is evaluated on the observation seen from the moving
   reference (:mod:`~fsm_balance.balance.component_reference`) and re-linearised — the reduced
   model and gain re-captured around c*(t) with the switch blend — every ``relinearize_period``
-  while the reference moves faster than ``moving_speed``.
+  while the reference moves faster than ``moving_speed``, computed off the tick in a worker
+  thread and installed ``relinearize_latency`` later (:mod:`~.component_relinearize`). A capture
+  for a new contact set stays in the tick (it cannot wait).
 
 The ``CompliantBalance`` state owns one of these when the FSM uses it as a state; with the
 persistent component running it only hands its config over.
@@ -27,7 +29,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
+from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw, GainInfo
+from fsm_balance.balance.component_relinearize import Relinearization, install
 from fsm_balance.balance.compliant_telemetry import register_telemetry
 from fsm_balance.balance.component_config import CompliantBalanceConfig
 from fsm_balance.balance.component_reference import (
@@ -71,8 +74,10 @@ class BalanceComponent:
         self.command: BalanceCommand | None = None
         self.reference = MovingReference(ctl.robot.com())
         self.last_capture = -np.inf  # [s]
-        self.gain_ms: list[float] = []  # [ms] every capture's gain time
+        self.gain_ms: list[float] = []  # [ms] every gain's computation time (in the tick or the worker's)
+        self.tick_gain_ms: list[float] = []  # [ms] the gains computed inside the tick (first capture, contact changes)
         self.relinearizations = 0
+        self.relin = Relinearization(config.relinearize_latency)
         self.running = False
 
     # -- lifecycle -------------------------------------------------------------------------------
@@ -92,6 +97,7 @@ class BalanceComponent:
         restore(ctl, self.active)
         ctl.logger.remove(self)
         ctl.gui.remove(self)
+        self.relin.close()
         self.running = False
 
     def _add(self, ctl: Controller, task: Task) -> None:
@@ -163,19 +169,30 @@ class BalanceComponent:
         return relative_observation(obs, self.reference.offset, self.reference.velocity)
 
     # -- captures --------------------------------------------------------------------------------
-    def capture(self, ctl: Controller, obs: BalanceObservation, *, relinearize: bool = False) -> None:
-        """Take ``obs`` (relative to the moving reference) as the reference of the balanced contacts
-        and recompute the gain; with ``relinearize`` keep the reference CoM and the PD targets (only
+    def _geometry(self, obs: BalanceObservation, *, relinearize: bool) -> BalanceObservation:
+        """What a capture linearises on: ``obs`` (relative to the moving reference) on the real
+        geometry; with ``relinearize`` around the current reference CoM, the PD targets kept (only
         the reduced model and the gain move to c*(t): the tracking error is not forgotten)."""
         offset = self.reference.offset
         geometry = true_geometry(obs, offset)
         if relinearize and self.law.reference is not None and self.law.targets is not None:
             geometry = dataclasses.replace(around(geometry, self.law.reference.com + offset),
                                            plan_com=self.law.targets.com, plan_base_rotation=self.law.targets.base_rotation)
-        gain = self.law.capture(geometry, self.active)
+        return geometry
+
+    def capture(self, ctl: Controller, obs: BalanceObservation) -> None:
+        """Take ``obs`` (relative to the moving reference) as the reference of the balanced
+        contacts and recompute the gain, in this tick."""
+        self.relin.cancel()
+        gain = self.law.capture(self._geometry(obs, relinearize=False), self.active)
+        self.tick_gain_ms.append(gain.ms)
         feedback = self.law.feedback
-        self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, offset, obs.base_rotation))
+        self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, self.reference.offset, obs.base_rotation))
         self.last_capture = obs.time
+        self._captured(ctl, gain)
+
+    def _captured(self, ctl: Controller, gain: GainInfo) -> None:
+        """After a capture or an installed re-linearisation: targets, rows, events, telemetry."""
         self.gain_ms.append(gain.ms)
         self._hold_targets()
         release(ctl, self.active)
@@ -185,14 +202,16 @@ class BalanceComponent:
                 f"{self.name}_wrench", self.law, c, measured_wrench=ctl.measured_wrench, observed=ctl.real,
                 half_extents={s: ctl.module.surfaces[s].half_extents for s in ctl.module.surfaces}))
         ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(self.active), "gain_ms": gain.ms, "method": gain.method})
-        ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_ms_max": max(self.gain_ms), "gain_method": gain.method,
+        ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_ms_max": max(self.gain_ms),
+                                           "tick_gain_ms_max": max(self.tick_gain_ms, default=0.0), "gain_method": gain.method,
                                            "captures": gain.count, "relinearizations": self.relinearizations,
+                                           "relinearize_wait_ms_max": max(self.relin.wait_ms, default=0.0),
                                            "contacts": list(self.active), "nx": gain.nx}
         self._register(ctl)
 
     def _relinearize_due(self, obs: BalanceObservation) -> bool:
         period = self.config.relinearize_period
-        return (period is not None and self.law.captured and self.law.blend is None
+        return (period is not None and self.law.captured and self.law.blend is None and self.relin.pending is None
                 and float(np.linalg.norm(self.reference.velocity)) > self.config.moving_speed
                 and obs.time - self.last_capture >= period)
 
@@ -205,9 +224,13 @@ class BalanceComponent:
         obs = self.observation = self.observe(ctl)
         if changed and self.law.captured:
             self.capture(ctl, obs)
-        elif self._relinearize_due(obs):
+        elif self.relin.due(obs.time):
+            pending, gain = self.relin.take()
             self.relinearizations += 1
-            self.capture(ctl, obs, relinearize=True)
+            self._captured(ctl, install(self.law, pending, gain, obs.time))
+        elif self._relinearize_due(obs):
+            self.relin.submit(self.law, self._geometry(obs, relinearize=True), self.active, self.reference.offset)
+            self.last_capture = obs.time
         if not self.law.captured:
             self._hold_still()
             if self.law.waiting(obs):

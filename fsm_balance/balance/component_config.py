@@ -38,6 +38,8 @@ class CompliantBalanceConfig(StateConfig, CompliantLawConfig):
     enabled: bool = True
     # moving CoM reference (a motion state's com task handed to the component): re-capture the
     # reduced model and gain every ``relinearize_period`` [s] while the reference moves faster than
-    # ``moving_speed`` [m/s]; None: linearise once per contact set only
+    # ``moving_speed`` [m/s], installed ``relinearize_latency`` [s] after (computed
+    # off the tick); None: linearise once per contact set only
     relinearize_period: float | None = field(default=0.5, metadata=check(positive))
     moving_speed: float = field(default=0.002, metadata=check(non_negative))  # [m/s]
+    relinearize_latency: float = field(default=0.05, metadata=check(positive))  # [s] a re-linearisation computed off the tick is installed this much later

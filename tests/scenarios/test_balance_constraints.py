@@ -19,7 +19,7 @@ ON = ["states.Compliant.constraints.friction=0.3", "states.Compliant.constraints
 
 def _balance(ctl: Any) -> Any:
     """The running CompliantBalance state, owner of its panel elements (None before it starts)."""
-    return next((p.source for p in ctl.gui.elements() if type(p.source).__name__ == "CompliantBalance"), None)
+    return next((p.source for p in ctl.gui.elements() if type(p.source).__name__ == "BalanceComponent"), None)
 
 
 def test_rows_predict_the_wrench_and_the_qp_respects_them() -> None:

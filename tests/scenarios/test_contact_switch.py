@@ -66,7 +66,7 @@ def test_commands_are_continuous_across_the_switch(blended: dict[str, Any]) -> N
 
 def test_switch_captures_the_hand_with_its_sensor_and_releases_it(blended: dict[str, Any]) -> None:
     ctl = blended["ctl"]
-    bal = running_state(ctl, "CompliantBalance")
+    bal = running_state(ctl, "BalanceComponent")
     assert bal.law.reference.surfaces == ("LeftFoot", "RightFoot", "RightHand")
     assert ctl.solver.contact("RightHand").n_constrained == 0
     assert bal.law.gain.count == 2  # feet, then feet + hand: recomputed without a restart

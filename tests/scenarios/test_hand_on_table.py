@@ -37,7 +37,7 @@ def test_fsm_visits_every_state_in_order(hot: Run) -> None:
 
 
 def test_hand_contact_is_balanced_and_released(hot: Run) -> None:
-    bal = running_state(hot.ctl, "CompliantBalance")
+    bal = running_state(hot.ctl, "BalanceComponent")
     assert bal is not None and "RightHand" in bal.law.reference.surfaces
     assert hot.ctl.solver.contact("RightHand").n_constrained == 0  # kinematic rows released like the feet
     assert hot.ctl.measured_wrench("RightHand") is not None  # RightHandForceSensor

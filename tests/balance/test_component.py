@@ -1,0 +1,133 @@
+"""The balance component's moving reference and the ``balance:`` key's load-time checks."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from fsm_balance.balance.component_reference import (
+    MovingReference,
+    around,
+    relative_observation,
+    relative_reference,
+    true_geometry,
+)
+from fsm_balance.balance.feedback import BalanceReference
+from fsm_balance.balance.observation import BalanceObservation, ContactObservation
+from fsm_balance.config.loader import load_scenario
+from fsm_balance.errors import ConfigError, UnknownNameError
+
+ROOT = Path(__file__).resolve().parents[2]
+HAND_ON_TABLE = ROOT / "configs/hand_on_table.yaml"
+
+
+@dataclass
+class Target:
+    """A com task's target as the reference reads it."""
+
+    target: np.ndarray
+    stiffness: float = 4.0  # [1/s^2]
+    damping: float = 4.0  # [1/s] critical: 2 sqrt(stiffness)
+    target_velocity: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    target_acceleration: np.ndarray = field(default_factory=lambda: np.zeros(3))
+
+
+def _rz(a: float) -> np.ndarray:
+    c, s = np.cos(a), np.sin(a)
+    return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+
+def _obs() -> BalanceObservation:
+    R = _rz(0.3)
+    contacts = tuple(ContactObservation(s, np.array(p), np.eye(3), np.array([0.01, 0.0, 0.0]), np.zeros(3), np.array([0.0, 0.0, 300.0]), np.zeros(3))
+                     for s, p in (("LeftFoot", [0.0, 0.1, -0.8]), ("RightFoot", [0.0, -0.1, -0.8])))
+    return BalanceObservation(1.0, np.array([0.02, 0.0, 0.8]), np.array([0.05, 0.0, 0.0]), R, np.zeros(3), 60.0, np.eye(3),
+                              contacts, np.array([0.03, 0.0, 0.8]), R)
+
+
+def test_reference_follows_the_task_with_its_pd_and_stops_when_released() -> None:
+    ref = MovingReference(np.array([0.0, 0.0, 0.8]))
+    task = Target(np.array([0.05, 0.0, 0.8]))
+    ref.follow(task)
+    dt = 0.005
+    for _ in range(200):  # 1 s at the task's critically damped 2 rad/s
+        ref.step(dt)
+    expected = 0.05 * (1.0 - (1.0 + 2.0) * np.exp(-2.0))  # x(t) = x_f (1 − (1 + ω t) e^{−ω t})
+    assert ref.offset[0] == pytest.approx(expected, abs=1e-3)
+    assert ref.velocity[0] > 0.0 and ref.moving
+    ref.release(task)
+    at_release = ref.position.copy()
+    ref.step(dt)
+    np.testing.assert_array_equal(ref.position, at_release)
+    assert not ref.moving
+
+
+def test_the_relative_observation_moves_the_com_and_the_contact_references_together() -> None:
+    obs, offset, velocity = _obs(), np.array([0.04, -0.01, 0.0]), np.array([0.02, 0.0, 0.0])
+    rel = relative_observation(obs, offset, velocity)
+    Rt = obs.base_rotation.T
+    np.testing.assert_allclose(rel.com, obs.com - offset)
+    np.testing.assert_allclose(rel.com_velocity, obs.com_velocity - velocity)
+    for c, r in zip(obs.contacts, rel.contacts):
+        # the world position of a contact, from either CoM, is the same point
+        np.testing.assert_allclose(rel.com + obs.base_rotation @ r.position, obs.com + obs.base_rotation @ c.position)
+        np.testing.assert_allclose(r.velocity, c.velocity + Rt @ velocity)
+    back = true_geometry(rel, offset)
+    np.testing.assert_allclose(back.com, obs.com)
+    for c, b in zip(obs.contacts, back.contacts):
+        np.testing.assert_allclose(b.position, c.position)
+
+
+def test_around_measures_the_contacts_from_the_given_com() -> None:
+    obs, com = _obs(), np.array([0.0, 0.01, 0.79])
+    moved = around(obs, com)
+    for c, m in zip(obs.contacts, moved.contacts):
+        np.testing.assert_allclose(com + obs.base_rotation @ m.position, obs.com + obs.base_rotation @ c.position)
+
+
+def test_a_reference_captured_on_the_real_geometry_is_stored_in_the_moving_frame() -> None:
+    obs, offset = _obs(), np.array([0.05, 0.0, 0.0])
+    kin = {c.surface: (c.position.copy(), c.rotation.copy()) for c in obs.contacts}
+    captured = BalanceReference(1.0, obs.com.copy(), obs.base_rotation, kin, ("LeftFoot", "RightFoot"))
+    rel = relative_reference(captured, offset, obs.base_rotation)
+    rel_obs = relative_observation(obs, offset, np.zeros(3))
+    np.testing.assert_allclose(rel_obs.com - rel.com, 0.0, atol=1e-15)  # x^Δ = 0 at the capture
+    for c in rel_obs.contacts:
+        np.testing.assert_allclose(c.position - rel.kinematics[c.surface][0], 0.0, atol=1e-15)
+
+
+def _write(tmp_path: Path, line: str) -> Path:
+    text = HAND_ON_TABLE.read_text().replace("balance: {state: Compliant}", line)
+    assert line in text
+    path = tmp_path / "hand_on_table.yaml"
+    path.write_text(text)
+    (tmp_path / "scenario.schema.json").write_text("{}")
+    return path
+
+
+def _line(path: Path, needle: str) -> int:
+    return next(i for i, text in enumerate(path.read_text().splitlines(), 1) if text.startswith(needle))
+
+
+def test_an_unknown_balance_state_is_a_load_time_error_at_its_line(tmp_path: Path) -> None:
+    path = _write(tmp_path, "balance: {state: Compliantt}")
+    with pytest.raises(UnknownNameError) as err:
+        load_scenario(path)
+    assert f"{path}:{_line(path, 'balance:')}" in str(err.value) and "Compliant" in str(err.value)
+
+
+def test_a_balance_state_of_another_type_is_a_load_time_error_at_its_line(tmp_path: Path) -> None:
+    path = _write(tmp_path, "balance: {state: Shift}")
+    with pytest.raises(ConfigError) as err:
+        load_scenario(path)
+    assert f"{path}:{_line(path, 'balance:')}" in str(err.value) and "MetaTasks" in str(err.value)
+
+
+def test_every_shipped_scenario_but_half_sitting_enables_the_balance() -> None:
+    for name in ("hand_on_table", "contact_sequence", "two_hands_table", "compliant_standing", "rigid_standing"):
+        key = load_scenario(ROOT / f"configs/{name}.yaml").config.balance
+        assert key is not None and key.enabled and key.state is not None, name
+    assert load_scenario(HAND_ON_TABLE, ["balance.enabled=false"]).config.balance.enabled is False
