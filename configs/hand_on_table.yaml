@@ -1,9 +1,10 @@
 # yaml-language-server: $schema=./scenario.schema.json
 # Right hand on a padded table: the thesis' multi-contact scenario (§5.4.1 scenario 3, table 5.3)
-# on JVRC-1. HalfSitting; the CoM moves 5 cm forward while the right hand reaches over the table
-# (MetaTasks); AddContact lowers the palm until the table pushes back; CompliantBalance then runs
-# on 3 compliant contacts (feet on pads, hand on the padded table) and the torso is pushed
-# backwards.
+# on JVRC-1. The compliant balance runs from the first tick (balance: below); HalfSitting; the CoM
+# moves 5 cm forward (the MetaTasks com task is the balance's moving reference) while the right
+# hand reaches over the table; AddContact lowers the palm until the table pushes back and the
+# balance takes the hand in (3 compliant contacts: feet on pads, hand on the padded table); the
+# torso is pushed backwards.
 #   fsm-balance run configs/hand_on_table.yaml
 #   fsm-balance run configs/hand_on_table.yaml --set states.Balance.base=Rigid      # rigid-contact stabilizer (feet only; the persistent balance off)
 #   fsm-balance run configs/hand_on_table.yaml --set balance.enabled=false          # the compliant balance only in the Balance state (as before)

@@ -37,6 +37,7 @@ from fsm_balance.balance.component_reference import (
     CoMTarget,
     MovingReference,
     around,
+    balanced_wrenches,
     relative_observation,
     relative_reference,
     true_geometry,
@@ -171,13 +172,23 @@ class BalanceComponent:
     # -- captures --------------------------------------------------------------------------------
     def _geometry(self, obs: BalanceObservation, *, relinearize: bool) -> BalanceObservation:
         """What a capture linearises on: ``obs`` (relative to the moving reference) on the real
-        geometry; with ``relinearize`` around the current reference CoM, the PD targets kept (only
-        the reduced model and the gain move to c*(t): the tracking error is not forgotten)."""
+        geometry; with ``relinearize`` around the current reference CoM, the PD targets kept and
+        the reference wrenches the current ones balanced at c*(t) (:func:`balanced_wrenches`):
+        only the reduced model and the gain move with c*(t), the tracking and force errors are
+        not forgotten."""
         offset = self.reference.offset
         geometry = true_geometry(obs, offset)
-        if relinearize and self.law.reference is not None and self.law.targets is not None:
-            geometry = dataclasses.replace(around(geometry, self.law.reference.com + offset),
-                                           plan_com=self.law.targets.com, plan_base_rotation=self.law.targets.base_rotation)
+        if relinearize and self.law.feedback is not None and self.law.targets is not None:
+            geometry = around(geometry, self.law.reference.com + offset)
+            R = geometry.base_rotation
+            ref = self.law.feedback.reference_wrenches()
+            surfaces = self.active
+            forces, moments = balanced_wrenches(np.array([R @ geometry.contact(s).position for s in surfaces]),
+                                                np.array([ref[s][0] for s in surfaces]), np.array([ref[s][1] for s in surfaces]),
+                                                geometry.mass, self.reference.acceleration)
+            contacts = tuple(dataclasses.replace(geometry.contact(s), force=f, moment=t) for s, f, t in zip(surfaces, forces, moments))
+            geometry = dataclasses.replace(geometry, contacts=contacts, plan_com=self.law.targets.com,
+                                           plan_base_rotation=self.law.targets.base_rotation)
         return geometry
 
     def capture(self, ctl: Controller, obs: BalanceObservation) -> None:

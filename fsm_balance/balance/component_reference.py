@@ -30,6 +30,7 @@ import numpy as np
 
 from fsm_balance.balance.feedback import BalanceReference
 from fsm_balance.balance.observation import BalanceObservation
+from fsm_balance.mechanics import GRAVITY
 
 
 class CoMTarget(Protocol):
@@ -117,3 +118,25 @@ def relative_reference(reference: BalanceReference, offset: np.ndarray, rotation
     shift = rotation.T @ offset
     kinematics = {s: (p + shift, R) for s, (p, R) in reference.kinematics.items()}
     return dataclasses.replace(reference, com=reference.com - offset, kinematics=kinematics)
+
+
+def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarray, mass: float,
+                      acceleration: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The reference wrenches of a re-linearisation: the current ones (``forces``, ``moments``
+    (n, 3) [N], [N.m], on the robot, world axes, about each contact's origin) corrected, least
+    norm, to the equilibrium of the reference CoM moving with ``acceleration`` c̈* [m/s²]:
+
+        Σ f_i = m (c̈* − g),   Σ (l_i × f_i + τ_i) = 0       (l_i = ``levers``: CoM -> contact [m], world)
+
+    — not the measured wrenches, which a push or the motion itself would bias."""
+    n = len(forces)
+    A = np.zeros((6, 6 * n))
+    for i, l in enumerate(levers):
+        A[0:3, 6 * i:6 * i + 3] = np.eye(3)
+        A[3:6, 6 * i:6 * i + 3] = np.array([[0.0, -l[2], l[1]], [l[2], 0.0, -l[0]], [-l[1], l[0], 0.0]])
+        A[3:6, 6 * i + 3:6 * i + 6] = np.eye(3)
+    w = np.concatenate([np.concatenate([f, t]) for f, t in zip(forces, moments)])
+    b = np.concatenate([mass * (np.asarray(acceleration, float) - GRAVITY), np.zeros(3)])
+    w = w + A.T @ np.linalg.solve(A @ A.T, b - A @ w)
+    w = w.reshape(n, 6)
+    return w[:, :3], w[:, 3:]

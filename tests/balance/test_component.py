@@ -131,3 +131,17 @@ def test_every_shipped_scenario_but_half_sitting_enables_the_balance() -> None:
         key = load_scenario(ROOT / f"configs/{name}.yaml").config.balance
         assert key is not None and key.enabled and key.state is not None, name
     assert load_scenario(HAND_ON_TABLE, ["balance.enabled=false"]).config.balance.enabled is False
+
+
+def test_balanced_wrenches_meet_the_equilibrium_of_the_moving_reference() -> None:
+    from fsm_balance.balance.component_reference import balanced_wrenches
+    from fsm_balance.mechanics import GRAVITY
+
+    levers = np.array([[0.05, 0.1, -0.8], [0.05, -0.1, -0.8]])  # the CoM 5 cm ahead of the feet
+    forces, moments = np.array([[0.0, 0.0, 300.0], [0.0, 0.0, 300.0]]), np.zeros((2, 3))  # balanced about the old CoM
+    acc, m = np.array([0.1, 0.0, 0.0]), 61.0
+    f, t = balanced_wrenches(levers, forces, moments, m, acc)
+    np.testing.assert_allclose(f.sum(axis=0), m * (acc - GRAVITY), atol=1e-9)
+    np.testing.assert_allclose(sum(np.cross(levers[i], f[i]) + t[i] for i in range(2)), 0.0, atol=1e-9)
+    again = balanced_wrenches(levers, f, t, m, acc)  # already balanced: unchanged
+    np.testing.assert_allclose(np.hstack(again), np.hstack((f, t)), atol=1e-9)
