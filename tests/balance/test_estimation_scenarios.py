@@ -51,7 +51,7 @@ def test_the_approach_estimate_reaches_the_balance() -> None:
     done = [e for e in ctl.events if e["kind"] == "add_contact_done"]
     assert len(done) == 1 and done[0]["normal_stiffness"] == first.value
     assert 0.0 < first.std < balance_config_confidence() * first.value  # confident: the balance takes it as its belief
-    balance = next(p.source for p in ctl.gui.elements() if type(p.source).__name__ == "CompliantBalance")
+    balance = next(p.source for p in ctl.gui.elements() if type(p.source).__name__ == "BalanceComponent")
     assert balance.estimation.contacts["RightHand"].approach is first
     hand = balance.law.feedback.model.contacts[balance.law.reference.surfaces.index("RightHand")]
     assert balance.law.stiffness("RightHand")["Kfp"][2] == first.value
