@@ -23,7 +23,6 @@ import math
 import threading
 import time as _time
 from dataclasses import dataclass
-from typing import NamedTuple
 
 import mujoco
 import numpy as np

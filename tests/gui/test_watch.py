@@ -6,7 +6,6 @@ until it is fixed; an edit of a plugin state (``StatesPaths``) reloads too."""
 from __future__ import annotations
 
 import re
-import time
 from pathlib import Path
 
 import pytest
