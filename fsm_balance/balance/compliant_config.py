@@ -49,6 +49,9 @@ def _input_weights(value: float | tuple[float, ...]) -> str | None:
     return None
 
 
+_input_weights.json_schema = {"exclusiveMinimum": 0}  # type: ignore[attr-defined]  # the sign the schema can say (the length: the loader)
+
+
 @dataclass(frozen=True, kw_only=True)
 class StiffnessConfig:
     """The controller's belief of a contact's compliance (3-vectors: contact-frame axes); None:

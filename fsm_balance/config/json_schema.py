@@ -115,7 +115,8 @@ class SchemaWriter:
         kkind = f.metadata.get("ref_keys")
         if kkind is not None and self.ctx.knows(kkind) and schema.get("type") == "object":
             schema = {**schema, "propertyNames": {"enum": sorted(self.ctx.names[kkind])}}
-        rule = _SIGN_RULES.get(f.metadata.get("check"))
+        fn = f.metadata.get("check")
+        rule = _SIGN_RULES.get(fn, getattr(fn, "json_schema", None))  # a check may say its schema bound itself
         if rule is not None:
             schema = _with_bound(schema, rule)
         if f.default is not dataclasses.MISSING and _plain(f.default):

@@ -102,3 +102,30 @@ def test_shipped_configs_name_the_schema(path: Path) -> None:
     first = path.read_text().splitlines()[0]
     assert first == "# yaml-language-server: $schema=./scenario.schema.json"
     assert (path.parent / "scenario.schema.json").is_file()
+
+
+MINIMAL = {"robot": "jvrc1", "contacts": [{"robot_surface": "LeftFoot", "env_surface": "floor"}],
+           "states": {"Stand": {"base": "HalfSitting", "stiffness": 5.0}, "Bal": {"base": "CompliantBalance"}},
+           "transitions": [["Stand", "OK", "Bal", "Auto"]]}
+
+
+@pytest.mark.parametrize(("path", "value"), [
+    (["states", "Stand", "stifness"], 5.0),  # tests/cli/test_config_errors.py: misspelt key
+    (["states", "Stand", "stiffness"], "stiff"),  # ... wrong type
+    (["contacts", 0, "robot_surface"], "LeftFot"),  # ... unknown surface (with the robot's names)
+    (["robot"], "jvrc2"),  # ... unknown robot
+    (["contacts", 0, "friction"], -0.5),  # tests/config/test_bad_inputs.py: non-positive friction
+    (["states", "Bal", "P"], -1.0),  # ... negative input weight
+    (["timestep"], 0.0),
+])
+def test_bad_input_cases_the_schema_can_express(path: list[Any], value: Any) -> None:
+    v = jsonschema.Draft202012Validator(scenario_schema(robot="jvrc1"))
+    assert _errors(v, MINIMAL) == []
+    data = copy.deepcopy(MINIMAL)
+    node = data
+    for k in path[:-1]:
+        node = node[k]
+    if path[-1] == "stifness":
+        del node["stiffness"]
+    node[path[-1]] = value
+    assert _errors(v, data), f"the schema accepts {path}={value!r}"
