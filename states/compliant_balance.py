@@ -27,6 +27,7 @@ from fsm_balance.balance.component_config import CompliantBalanceConfig, PDTaskC
 from fsm_balance.balance.driving import check_force_sensors
 from fsm_balance.errors import ConfigError
 from fsm_balance.fsm.state import State
+from fsm_balance.fsm.api import Ctl
 
 __all__ = ["CompliantBalance", "CompliantBalanceConfig", "PDTaskConfig"]
 
@@ -47,7 +48,7 @@ class CompliantBalance(State):
                               mark=getattr(raw, "mark", definition.mark), path=f"states.{definition.name}.constraints")
         check_force_sensors(definition, library, definition.config.contacts, "the balance needs one per contact")
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         self.elapsed = 0.0  # [s]
         persistent = getattr(ctl, "balance", None)
         self.owns = persistent is None or not persistent.running
@@ -58,7 +59,7 @@ class CompliantBalance(State):
             self.component = persistent
             persistent.configure(ctl, self.config)
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         self.elapsed += ctl.dt
         if self.owns:
             self.component.run(ctl)
@@ -67,7 +68,7 @@ class CompliantBalance(State):
             return True
         return False
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         if self.owns:
             self.component.stop(ctl)
 
@@ -76,7 +77,7 @@ class CompliantBalance(State):
     def law(self) -> Any:
         return self.component.law
 
-    def recompute(self, ctl: Any) -> float:
+    def recompute(self, ctl: Ctl) -> float:
         return self.component.recompute(ctl)
 
 

@@ -22,6 +22,7 @@ from fsm_balance.errors import ConfigError
 from fsm_balance.fsm.criteria import CompletionCriteria
 from fsm_balance.fsm.state import State, StateConfig
 from fsm_balance.fsm.taskspec import TaskSpec
+from fsm_balance.fsm.api import Ctl
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -44,7 +45,7 @@ class MetaTasks(State):
 
     Config = MetaTasksConfig
 
-    def start(self, ctl: Any) -> None:
+    def start(self, ctl: Ctl) -> None:
         self.tasks: dict[str, Any] = {}
         self.criteria: dict[str, CompletionCriteria] = {}
         self.handed: list[Any] = []  # CoM tasks handed to the persistent balance
@@ -65,7 +66,7 @@ class MetaTasks(State):
             if getattr(type(task), "placo_kind", None) == "com":
                 ctl.com_reference = np.array(task.target, dtype=float)
 
-    def run(self, ctl: Any) -> bool:
+    def run(self, ctl: Ctl) -> bool:
         finished = True
         for tname, crit in self.criteria.items():
             crit.tick()
@@ -78,7 +79,7 @@ class MetaTasks(State):
             self.output("OK")
         return True
 
-    def teardown(self, ctl: Any) -> None:
+    def teardown(self, ctl: Ctl) -> None:
         for task in self.handed:
             ctl.balance.release_com(task)
         if self.config.remove_posture_task:

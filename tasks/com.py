@@ -15,13 +15,14 @@ The target defaults to the CoM when the task is created; mc_rtc's keys set it:
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, ClassVar
+from typing import ClassVar
 
 import numpy as np
 
 from fsm_balance.config.strict import Vec3, ref
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, Task, TaskConfig
+from fsm_balance.fsm.api import Ctl
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -44,7 +45,7 @@ class CoMTask(Task):
     Config: ClassVar[type[TaskConfig]] = CoMConfig
     placo_kind: ClassVar[str | None] = "com"
 
-    def __init__(self, name: str, config: CoMConfig, model: RobotModel, ctl: Any = None) -> None:
+    def __init__(self, name: str, config: CoMConfig, model: RobotModel, ctl: Ctl = None) -> None:
         super().__init__(name, config, model, ctl)
         self._init_dim_weight(3)
         given = config.target if config.target is not None else config.com

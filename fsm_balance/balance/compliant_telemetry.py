@@ -23,6 +23,7 @@ from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
 from fsm_balance.balance.limits_telemetry import register_limits_telemetry
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput
+from fsm_balance.fsm.api import Ctl
 
 XYZ = ("x", "y", "z")
 CATEGORY = ("Compliant balance",)
@@ -37,7 +38,7 @@ class LawOwner(Protocol):
     observation: BalanceObservation | None
     command: BalanceCommand | None
 
-    def recompute(self, ctl: Any) -> float: ...
+    def recompute(self, ctl: Ctl) -> float: ...
 
 
 def status(owner: LawOwner) -> str:
@@ -48,7 +49,7 @@ def status(owner: LawOwner) -> str:
     return f"**{owner.name}**: {state}  \n{gain}"
 
 
-def register_telemetry(owner: LawOwner, ctl: Any) -> None:
+def register_telemetry(owner: LawOwner, ctl: Ctl) -> None:
     law = owner.law
     surfaces = law.reference.surfaces if law.reference is not None else ()
 
@@ -85,7 +86,7 @@ def register_telemetry(owner: LawOwner, ctl: Any) -> None:
     ctl.gui.add(owner, CATEGORY, *elements)
 
 
-def _contact_entries(owner: LawOwner, ctl: Any, s: str) -> None:
+def _contact_entries(owner: LawOwner, ctl: Ctl, s: str) -> None:
     law = owner.law
 
     def measured(k: int) -> Callable[[], np.ndarray | None]:
@@ -117,7 +118,7 @@ def _contact_entries(owner: LawOwner, ctl: Any, s: str) -> None:
     ctl.logger.add(owner, f"contacts/{s}/normal_force_error", normal_error, unit="N")
 
 
-def _w_inputs(owner: LawOwner, ctl: Any, s: str) -> None:
+def _w_inputs(owner: LawOwner, ctl: Ctl, s: str) -> None:
     law = owner.law
 
     def setter(k: int) -> Callable[[np.ndarray], None]:

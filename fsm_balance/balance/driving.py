@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from fsm_balance.balance.observation import BalanceObservation, ContactObservation
 from fsm_balance.errors import ConfigError
+from fsm_balance.fsm.api import Ctl
 
 Wrench = tuple[np.ndarray, np.ndarray]  # (force [N], moment [N.m]), world axes
 
@@ -38,7 +39,7 @@ class CompositeInertia:
         return self.data.Ig.inertia.copy()
 
 
-def observe(ctl: Any, frames: Mapping[str, ContactFrame], surfaces: Iterable[str], world_wrench: Callable[[str], Wrench], *,
+def observe(ctl: Ctl, frames: Mapping[str, ContactFrame], surfaces: Iterable[str], world_wrench: Callable[[str], Wrench], *,
             measured_kinematics: bool, base_frame: str, inertia: CompositeInertia) -> BalanceObservation:
     """The law's observation now: CoM, base and rates from the observed robot (``ctl.real``), the
     contacts' CoM-frame kinematics from the QP robot (thesis fig. 3.7) or, with
@@ -55,14 +56,14 @@ def observe(ctl: Any, frames: Mapping[str, ContactFrame], surfaces: Iterable[str
                               ctl.robot.frame_pose(base_frame)[0].copy())
 
 
-def release(ctl: Any, surfaces: Iterable[str], dof: tuple[float, ...] = (0.0,) * 6) -> None:
+def release(ctl: Ctl, surfaces: Iterable[str], dof: tuple[float, ...] = (0.0,) * 6) -> None:
     """Free the kinematic contact rows of ``surfaces`` (mc_rtc contact dof; 0 = free)."""
     for s in surfaces:
         if ctl.solver.has_contact(s):
             ctl.solver.contact(s).set_dof(dof)
 
 
-def restore(ctl: Any, surfaces: Iterable[str]) -> None:
+def restore(ctl: Ctl, surfaces: Iterable[str]) -> None:
     """Give ``surfaces`` back their contact as the controller declares it."""
     for s in surfaces:
         spec = next((c for c in ctl.contacts.values() if c.robot_surface == s), None)

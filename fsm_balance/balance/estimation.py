@@ -30,7 +30,6 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -41,6 +40,7 @@ from fsm_balance.compliance.estimator import AXES, ContactEstimate, ContactEstim
 from fsm_balance.compliance.estimator_axis import ParameterEstimate
 from fsm_balance.compliance.estimator_config import EstimatorConfig
 from fsm_balance.mechanics import Wrench, cop_margin
+from fsm_balance.fsm.api import Ctl
 
 GAINS = ("Kfp", "Kfd", "Ktp", "Ktd")  # the belief's keys (contact-frame 3-vectors)
 Belief = dict[str, np.ndarray]
@@ -203,7 +203,7 @@ class BalanceEstimation:
         return {s: c.estimate.as_dict() for s, c in self.contacts.items()}
 
 
-def surface_samples(ctl: Any, obs: BalanceObservation, surfaces: Iterable[str]) -> dict[str, SurfaceSample]:
+def surface_samples(ctl: Ctl, obs: BalanceObservation, surfaces: Iterable[str]) -> dict[str, SurfaceSample]:
     """This tick's samples from ``ctl.real`` (the observed robot) and the law's observation (wrenches)."""
     out = {}
     for s in surfaces:

@@ -21,13 +21,14 @@ import numpy as np
 from fsm_balance.balance.compliant_law import CompliantLaw
 from fsm_balance.balance.estimation import GAINS, BalanceEstimation
 from fsm_balance.telemetry import Label
+from fsm_balance.fsm.api import Ctl
 
 XYZ = ("x", "y", "z")
 CATEGORY = ("Compliant balance", "estimates")
 UNITS = {"Kfp": "N/m", "Kfd": "N.s/m", "Ktp": "N.m/rad", "Ktd": "N.m.s/rad"}
 
 
-def pad_truth(ctl: Any, surface: str) -> dict[str, np.ndarray] | None:
+def pad_truth(ctl: Ctl, surface: str) -> dict[str, np.ndarray] | None:
     """{Kfp, Kfd, Ktp, Ktd} of the simulated pad placed under ``surface``, None without one."""
     info = getattr(getattr(ctl, "sim", None), "info", None)
     for pad in getattr(info, "pads", {}).values():
@@ -53,7 +54,7 @@ def _text(law: CompliantLaw, estimation: BalanceEstimation, truth: dict[str, np.
     return "  \n".join(rows) + "  \n(* not ready: the prior)"
 
 
-def register_estimation(owner: Any, ctl: Any, law: CompliantLaw, estimation: BalanceEstimation) -> None:
+def register_estimation(owner: Any, ctl: Ctl, law: CompliantLaw, estimation: BalanceEstimation) -> None:
     """The entries and labels of ``estimation``'s contacts under ``owner`` (call after its own telemetry)."""
     labels = []
     for s in estimation.contacts:
@@ -75,6 +76,6 @@ def register_estimation(owner: Any, ctl: Any, law: CompliantLaw, estimation: Bal
     ctl.gui.add(owner, CATEGORY, *labels)
 
 
-def summarize(ctl: Any, estimation: BalanceEstimation) -> None:
+def summarize(ctl: Ctl, estimation: BalanceEstimation) -> None:
     """The final estimates into the run summary (``extra.balance.estimates``), kept up to date each tick."""
     ctl.summary_sections.setdefault("balance", {})["estimates"] = estimation.estimates()

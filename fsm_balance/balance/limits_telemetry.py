@@ -16,6 +16,7 @@ from typing import Any, Protocol
 
 from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
 from fsm_balance.balance.limits import STATUS_CODE, LimitsOutcome
+from fsm_balance.fsm.api import Ctl
 
 
 class LimitsOwner(Protocol):
@@ -23,7 +24,7 @@ class LimitsOwner(Protocol):
     command: BalanceCommand | None
 
 
-def register_limits_telemetry(owner: LimitsOwner, ctl: Any) -> None:
+def register_limits_telemetry(owner: LimitsOwner, ctl: Ctl) -> None:
     """Log entries of the projection (nothing when the law keeps no limits)."""
     feedback = owner.law.feedback
     if feedback is None or feedback.limits is None:

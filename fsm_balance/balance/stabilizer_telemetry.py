@@ -17,6 +17,7 @@ import numpy as np
 from fsm_balance.balance.lipm import CoMCommand, DCMFeedback
 from fsm_balance.mechanics import Wrench
 from fsm_balance.telemetry import Checkbox, Label
+from fsm_balance.fsm.api import Ctl
 
 XYZ = ("x", "y", "z")
 CATEGORY = ("Rigid stabilizer",)
@@ -40,7 +41,7 @@ class StabilizerOwner(Protocol):
     wrenches: dict[str, Any]
 
 
-def register_telemetry(owner: StabilizerOwner, ctl: Any) -> None:
+def register_telemetry(owner: StabilizerOwner, ctl: Ctl) -> None:
     real = ctl.real
     vectors: dict[str, Callable[[], np.ndarray]] = {
         "dcm": lambda: owner.dcm.dcm(real.com(), real.com_velocity()),
