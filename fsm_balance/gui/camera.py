@@ -94,7 +94,8 @@ def default_view(robot_points: np.ndarray, forward: np.ndarray, boxes: list[tupl
             best = view
         if occluded == 0:
             break
-    assert best is not None
+    if best is None:
+        raise ValueError("no camera azimuth to try (AZIMUTHS is empty)")
     return best
 
 

@@ -87,7 +87,8 @@ class PlotRing:
     """A ring of (t, series...) samples of one Plot element."""
 
     def __init__(self, placed: Placed, history: int = PLOT_HISTORY) -> None:
-        assert isinstance(placed.element, Plot)
+        if not isinstance(placed.element, Plot):
+            raise TypeError(f"PlotRing needs a Plot element, got {type(placed.element).__name__} '{placed.element.name}'")
         self.placed = placed
         self.plot: Plot = placed.element
         self._rows = np.full((history, 1 + len(self.plot.series)), np.nan)

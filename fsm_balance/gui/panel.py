@@ -134,7 +134,8 @@ class Panel:
         for hook in (self.sampler, self._ctl_messages):
             if hook in old.tick_hooks:
                 old.tick_hooks.remove(hook)
-        assert self.server is not None
+        if self.server is None:
+            raise PanelError("rebuild() before start(): the panel has no server yet")
         self.server.gui.reset()
         self.server.scene.reset()
         self.ctl = ctl

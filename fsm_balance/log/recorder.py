@@ -147,10 +147,15 @@ class Recorder:
             self.texts.restart(self._t_offset)
             self.texts.text("/fsm/events", self._t_offset, self._tick_offset, "reset: the scenario restarts (panel)", rr.TextLogLevel.WARN)
             self._ctl.logger.remove(self)
-            assert self.world is not None
-            self.world.attach(ctl)
+            self._parts()[1].attach(ctl)
         ctl.logger.add(self, "perf/record_ms", lambda: self.last_record_ms, unit="ms")
         self._ctl = ctl
+
+    def _parts(self) -> tuple[EntryLog, World]:
+        """The entry buffers and the 3D part, which exist once the first controller is attached."""
+        if self.entries is None or self.world is None:
+            raise LogError("Recorder: no controller attached yet (record() attaches the first one)")
+        return self.entries, self.world
 
     # -- per tick ------------------------------------------------------------------------------
     def record(self, ctl: Controller) -> None:
@@ -160,7 +165,7 @@ class Recorder:
         start = _time.perf_counter()
         if ctl is not self._ctl:
             self._attach(ctl)
-        assert self.entries is not None and self.world is not None
+        entries, world = self._parts()
         t = self._t_offset + float(ctl.observation.time)  # [s] the tick's time (its observation)
         tick = self._tick_offset + ctl.ticks - 1
         if self._t_first is None:
@@ -168,9 +173,9 @@ class Recorder:
         self._t_last = t
         self._tick_last = tick
         self.texts.update(ctl, t, tick)
-        self.entries.follow(ctl.logger)
-        self.entries.sample(t, tick)
-        self.world.sample(ctl, t, tick)
+        entries.follow(ctl.logger)
+        entries.sample(t, tick)
+        world.sample(ctl, t, tick)
         if (tick + 1) % self.capacity == 0:
             self._flush()
         for _ in range(min(self._jobs_per_tick, len(self._jobs))):
@@ -184,8 +189,8 @@ class Recorder:
     # -- flush and close -----------------------------------------------------------------------
     def _flush(self) -> None:
         """The buffered rows as send jobs, to be sent over the next half flush period."""
-        assert self.entries is not None and self.world is not None
-        self._jobs.extend(self.entries.take() + self.world.take())
+        entries, world = self._parts()
+        self._jobs.extend(entries.take() + world.take())
         self._jobs_per_tick = -(-len(self._jobs) // max(1, self.capacity // 2))
 
     def _limits(self, ctl: Controller) -> None:
