@@ -69,9 +69,8 @@ from fsm_balance.compliance.estimator_approach import first_estimate_from_approa
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import RuntimeFault
 from fsm_balance.fsm.api import Ctl
-from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
-from fsm_balance.fsm.sensors import require_force_sensor
+from fsm_balance.fsm.sensors import ForceGuardedContact
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
 
 
@@ -124,18 +123,11 @@ class AddContactConfig(StateConfig):
     task: SurfaceTaskConfig = field(default_factory=SurfaceTaskConfig)
 
 
-class AddContact(State):
+class AddContact(ForceGuardedContact, State):
     """Guarded approach of a robot surface along an environment surface's normal (module docstring)."""
 
     Config = AddContactConfig
     outputs = ("OK", "Timeout")
-
-    @classmethod
-    def validate_definition(cls, definition: StateDef, library: StateLibrary) -> None:
-        """``force`` needs an F/T sensor on ``surface`` in the robot module (a load-time check, so
-        ``fsm-balance check`` reports it with the file:line of the state's ``force``)."""
-        if definition.config.force is not None:
-            require_force_sensor(definition, library, definition.config.surface, "force")
 
     def start(self, ctl: Ctl) -> None:
         cfg = self.config

@@ -41,9 +41,8 @@ import numpy as np
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import RuntimeFault
 from fsm_balance.fsm.api import Ctl
-from fsm_balance.fsm.executor import StateDef, StateLibrary
 from fsm_balance.fsm.motion import ramped_travel
-from fsm_balance.fsm.sensors import require_force_sensor
+from fsm_balance.fsm.sensors import ForceGuardedContact
 from fsm_balance.fsm.state import State, StateConfig
 
 
@@ -75,18 +74,11 @@ class RemoveContactConfig(StateConfig):
     task: RemoveTaskConfig = field(default_factory=RemoveTaskConfig)
 
 
-class RemoveContact(State):
+class RemoveContact(ForceGuardedContact, State):
     """Unload, remove and lift a contact (module docstring)."""
 
     Config = RemoveContactConfig
     outputs = ("OK", "Timeout")
-
-    @classmethod
-    def validate_definition(cls, definition: StateDef, library: StateLibrary) -> None:
-        """``force`` needs an F/T sensor on ``surface`` in the robot module (a load-time check, so
-        ``fsm-balance check`` reports it with the file:line of the state's ``force``)."""
-        if definition.config.force is not None:
-            require_force_sensor(definition, library, definition.config.surface, "force")
 
     def start(self, ctl: Ctl) -> None:
         cfg = self.config
