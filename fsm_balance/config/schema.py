@@ -3,7 +3,7 @@
 Keys: ``robot``, ``timestep``, ``simulation``, ``solver``, ``environment``, ``perturbations``,
 ``faults``, ``on_fault``, ``sensor_hold``,
 ``StatesPaths``, ``TasksPaths``, ``StepByStep``, ``init``, ``states``, ``configs``,
-``transitions``, ``contacts``, ``balance``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
+``transitions``, ``contacts``, ``balance``, ``log``, and the conditional sections ``robots`` / ``control_modes``. ``states``/``configs``/``transitions`` are validated by
 :mod:`fsm_balance.fsm.loader` (they need the state registry); the rest is built here.
 """
 
@@ -15,6 +15,7 @@ from typing import Any
 from fsm_balance.config.strict import check, key, positive
 from fsm_balance.faults.config import FaultConfig
 from fsm_balance.fsm.state import ContactSpec
+from fsm_balance.log.config import LogConfig
 from fsm_balance.sim.config import EnvironmentConfig, PerturbationConfig, SimulationConfig
 from fsm_balance.solver.qp import SolverConfig
 
@@ -53,6 +54,7 @@ class ScenarioConfig:
     transitions: Any = None  # validated by fsm.loader
     contacts: tuple[ContactSpec, ...] = ()
     balance: BalanceKeyConfig | None = None  # the persistent balance component; None: off
+    log: LogConfig = field(default_factory=LogConfig)  # the run log's rates (fsm_balance/log/config.py)
     robots: Any = None  # per-robot sections, merged by the loader (``robots: {talos: {...}}``)
     control_modes: Any = None  # per-control-mode sections (``control_modes: {torque: {...}}``)
 

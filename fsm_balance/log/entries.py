@@ -2,8 +2,11 @@
 
 Each :class:`~fsm_balance.telemetry.LogEntry` becomes rerun scalar entities: ``/<name>/<label>``
 for a labelled entry (one scalar each), ``/<name>`` for a scalar or an unlabelled vector (one
-multi-line entity). Entries sampled on the same ticks share a :class:`Table`: one row per tick
-of numpy floats, the getters called in order, nothing sent until a flush.
+multi-line entity). Each entity has a period in ticks (:class:`~fsm_balance.log.rates.Rates`:
+every tick for the report's signals, the log's rate otherwise). Entries sampled on the same
+ticks (the fastest of their entities) share a :class:`Table`: one row per sampled tick of numpy
+floats, the getters called in order, nothing sent until the table holds ``capacity`` rows, so a
+decimated table covers a longer span per chunk (every rerun chunk costs ~1 kB of schema).
 
 Layout changes (``ctl.logger.version`` moved, or a new controller): the current tables are
 closed and kept until the next flush, new ones are laid out from the entries that exist now. An
@@ -11,7 +14,8 @@ entry that appears starts its series there, one that goes stops it; at a flush, 
 rows from every table it was in are concatenated into one send job (``rr.send_columns``, ~0.2
 ms of CPU per entity: the recorder spreads the jobs over the next ticks). A getter
 that returns None leaves a gap (no row) in its series; NaN values are written as NaN.
-``LogEntry.rate`` [Hz] decimates an entry to every ``round(1 / (rate dt))``-th tick.
+Scalar series are on the ``sim_time`` timeline only (the tick index is ``sim_time / dt``; a
+second timeline would cost ~15 % of the file).
 """
 
 from __future__ import annotations
@@ -24,10 +28,11 @@ from functools import partial
 import numpy as np
 import rerun as rr
 
+from fsm_balance.log.rates import Rates
 from fsm_balance.telemetry import LogEntry, Logger, TelemetryError
 
 SIM_TIME = "sim_time"  # duration timeline [s]
-TICK = "tick"  # sequence timeline
+TICK = "tick"  # sequence timeline (events and the 3D view)
 
 Key = tuple[str, tuple[str, ...], int]  # (name, labels, size): one series across layouts
 Job = Callable[[rr.RecordingStream], None]  # sends buffered rows (copies) to a recording
@@ -56,17 +61,19 @@ class Slot:
     column: int  # the entry's position in the table (its presence flag)
     offset: int  # first value column
     size: int
+    every: tuple[int, ...]  # [ticks] period of each of the entry's entities
 
 
 class Table:
     """Rows of the entries sampled on the same ticks, since the layout they belong to began."""
 
-    def __init__(self, entries: list[LogEntry], every: int, capacity: int) -> None:
+    def __init__(self, entries: list[tuple[LogEntry, list[int]]], every: int, capacity: int) -> None:
         self.every = every  # [ticks] between samples
+        self.capacity = capacity  # rows at which the table is due for a flush
         self.slots: list[Slot] = []
         offset = 0
-        for i, e in enumerate(entries):
-            self.slots.append(Slot(e, i, offset, e.size))
+        for i, (e, periods) in enumerate(entries):
+            self.slots.append(Slot(e, i, offset, e.size, tuple(periods)))
             offset += e.size
         self._calls = [(s.entry.getter, s.column, s.offset, s.size) for s in self.slots]
         self.t = np.empty(capacity)  # [s]
@@ -117,7 +124,7 @@ class Table:
 
 
 class Times:
-    """The times of some rows, and their rerun time columns (built once, shared by the entries
+    """The times of some rows, and their rerun time column (built once, shared by the entries
     sampled on every one of these rows)."""
 
     def __init__(self, t: np.ndarray, tick: np.ndarray) -> None:
@@ -127,7 +134,7 @@ class Times:
 
     def index(self) -> list[rr.TimeColumn]:
         if self._index is None:
-            self._index = [rr.TimeColumn(SIM_TIME, duration=self.t), rr.TimeColumn(TICK, sequence=self.tick)]
+            self._index = [rr.TimeColumn(SIM_TIME, duration=self.t)]
         return self._index
 
 
@@ -142,9 +149,9 @@ class Part:
 class EntryLog:
     """The log entries of the controller being recorded, laid out into tables and flushed."""
 
-    def __init__(self, dt: float, capacity: int) -> None:
-        self.dt = dt
-        self.capacity = capacity
+    def __init__(self, rates: Rates, capacity: int) -> None:
+        self.rates = rates
+        self.capacity = capacity  # rows of a table's chunk
         self.version: tuple[int, int] | None = None  # (id of the logger, its version) of the current layout
         self.tables: list[Table] = []  # the current layout
         self.closed: list[Table] = []  # earlier layouts with rows not flushed yet
@@ -157,51 +164,61 @@ class EntryLog:
             return
         self.version = version
         self.closed += [tab for tab in self.tables if tab.n]
-        groups: dict[int, list[LogEntry]] = defaultdict(list)
+        groups: dict[int, list[tuple[LogEntry, list[int]]]] = defaultdict(list)
         for e in logger.entries():
-            every = 1 if e.rate is None else max(1, int(round(1.0 / (e.rate * self.dt))))
-            groups[every].append(e)
+            periods = self.rates.entity_every(e)
+            groups[min(periods)].append((e, periods))
             self.entities.setdefault(key_of(e), entity_paths(e))
-        self.tables = [Table(entries, every, self.capacity if every == 1 else max(1, self.capacity // every))
-                       for every, entries in groups.items()]
+        self.tables = [Table(entries, every, self.capacity) for every, entries in groups.items()]
 
     def sample(self, t: float, tick: int) -> None:
         for table in self.tables:
             if tick % table.every == 0:
                 table.sample(t, tick)
 
-    def take(self) -> list[Job]:
-        """Every buffered row, emptied: one send job per entry (its entities)."""
-        tables = self.closed + self.tables
+    def take(self, every_table: bool = False) -> list[Job]:
+        """Send jobs (one per entry) for the tables that hold ``capacity`` rows, the closed ones,
+        and with ``every_table`` all of them; those tables emptied."""
+        tables = self.closed + [tab for tab in self.tables if tab.n and (every_table or tab.n >= tab.capacity)]
         parts: dict[Key, list[Part]] = defaultdict(list)
+        periods: dict[Key, tuple[int, ...]] = {}
         for table in tables:
-            if table.n == 0:
-                continue
             times = Times(table.t[:table.n].copy(), table.tick[:table.n].copy())
             for slot in table.slots:
                 part = table.rows(slot, times)
                 if len(part.values):
                     parts[key_of(slot.entry)].append(part)
-        self.closed = []
-        for table in self.tables:
+                    periods[key_of(slot.entry)] = slot.every
             table.n = 0
-        return [partial(_send, paths=self.entities[key], series=series) for key, series in parts.items()]
+        self.closed = []
+        return [partial(_send, paths=self.entities[key], every=periods[key], series=series) for key, series in parts.items()]
 
     def names(self) -> Iterable[str]:
         """Every entry name logged so far."""
         return (k[0] for k in self.entities)
 
 
-def _send(rec: rr.RecordingStream, *, paths: list[str], series: list[Part]) -> None:
-    """One entry's rows (from one or more layouts) to its entities."""
+def _send(rec: rr.RecordingStream, *, paths: list[str], every: tuple[int, ...], series: list[Part]) -> None:
+    """One entry's rows (from one or more layouts) to its entities, each on the ticks of its period."""
     if len(series) == 1:
-        index, values = series[0].times.index(), series[0].values
+        times, values = series[0].times, series[0].values
     else:
         times = Times(np.concatenate([p.times.t for p in series]), np.concatenate([p.times.tick for p in series]))
-        index, values = times.index(), np.concatenate([p.values for p in series])
-    if len(paths) == 1:
-        scalars = values[:, 0] if values.shape[1] == 1 else values
-        rec.send_columns(paths[0], indexes=index, columns=rr.Scalars.columns(scalars=scalars))
-        return
-    for j, path in enumerate(paths):
-        rec.send_columns(path, indexes=index, columns=rr.Scalars.columns(scalars=np.ascontiguousarray(values[:, j])))
+        values = np.concatenate([p.values for p in series])
+    by_period: dict[int, list[int]] = defaultdict(list)
+    for j, period in enumerate(every):
+        by_period[period].append(j)
+    for period, columns in by_period.items():
+        keep = times.tick % period == 0
+        if keep.all():
+            index, rows = times.index(), values
+        elif keep.any():
+            index, rows = Times(times.t[keep], times.tick[keep]).index(), values[keep]
+        else:
+            continue
+        if len(paths) == 1:
+            scalars = rows[:, 0] if rows.shape[1] == 1 else rows
+            rec.send_columns(paths[0], indexes=index, columns=rr.Scalars.columns(scalars=scalars))
+            continue
+        for j in columns:
+            rec.send_columns(paths[j], indexes=index, columns=rr.Scalars.columns(scalars=np.ascontiguousarray(rows[:, j])))

@@ -8,15 +8,17 @@ from typing import TYPE_CHECKING, Any
 import rerun.blueprint as rrb
 
 from fsm_balance.log.entries import SIM_TIME
+from fsm_balance.log.rates import Rates
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
 
-LAYOUT_VERSION = 1  # the entity paths; entries are now registered by their owners (ctl.logger)
+LAYOUT_VERSION = 2  # 1: every series at every tick on both timelines; 2: decimated (log.rate), scalars on sim_time only
 
 
-def metadata(ctl: Controller) -> dict[str, Any]:
-    """``/meta/run``: scenario, robot, control mode, backend, dt, joints, surfaces, contacts, metrics settings."""
+def metadata(ctl: Controller, rates: Rates) -> dict[str, Any]:
+    """``/meta/run``: scenario, robot, control mode, backend, dt, joints, surfaces, contacts, metrics
+    settings, the log's rates."""
     cfg = ctl.config
     return {
         "layout_version": LAYOUT_VERSION,
@@ -35,6 +37,7 @@ def metadata(ctl: Controller) -> dict[str, Any]:
                      for c in ctl.contacts.values()],
         "metrics": {"settle_time": ctl.metrics.settle_time, "min_normal_force": ctl.metrics.min_normal_force},
         "main_fsm": ctl.executor.name,
+        "log": {"rate": rates.config.rate, "pose_rate": rates.config.pose_rate, "full_rate": list(rates.patterns)},
     }
 
 

@@ -3,14 +3,21 @@
 ``Recorder(path)`` opens the file; the controller calls :meth:`Recorder.record` at the end of
 every tick and the runner :meth:`Recorder.close` once, with the run summary. ``record`` calls
 the getters of whatever ``ctl.logger`` holds and copies the numbers into numpy rows
-(:mod:`fsm_balance.log.entries`; a ``rec.log`` per value would cost ~30 µs each). Once per
-simulated second the buffered rows become send jobs, one per entity, handed to rerun's column
-API (``rr.send_columns``) a few per tick over the next half period, so no tick pays for all of
-them; at close every job left is sent. Run with or without the panel, every run writes one.
+(:mod:`fsm_balance.log.entries`; a ``rec.log`` per value would cost ~30 µs each). Every
+``flush_period`` (simulated) the buffers that hold a chunk's worth of rows (``flush_period /
+dt``; a decimated series fills one in proportionally longer) become send jobs, one per entity,
+handed to rerun's column API (``rr.send_columns``) a few per tick over the next half period, so
+no tick pays for all of them; at close every row left is sent. Run with or without the panel,
+every run writes one.
+
+Rates (:mod:`fsm_balance.log.rates`, the scenario's ``log:`` section): the signals of ``fsm-balance
+report`` at every tick, the other scalar entries at ``log.rate`` (25 Hz by default) unless they
+set their own ``rate``, the 3D view at ``log.pose_rate`` (25 Hz).
 
 Timelines: ``sim_time`` (duration) is the tick's time, i.e. the time of the observation the
 tick acted on and of the FSM events it emitted (mc_rtc's ``t``: the first row is t = 0);
-``tick`` (sequence) is the tick index. After the panel's Reset (a new controller on the same
+``tick`` (sequence) is the tick index, on the text logs and the 3D view (the scalar series carry
+``sim_time`` only: tick = sim_time / dt). After the panel's Reset (a new controller on the same
 recorder) both continue from the last tick, and ``/fsm/events`` says "reset". Units are SI
 unless the name says otherwise.
 
@@ -60,7 +67,7 @@ registers (``<s>`` a robot surface, ``<task>`` a solver task)::
     /world                         3D, z up: /world/robot/base (Transform3D, measured),
                                    /world/robot/skeleton and /world/control/skeleton (joint-to-joint
                                    segments), /world/robot/surfaces (sole and palm rectangles),
-                                   /world/com, /world/com_reference; the 3D entries at ``pose_rate``
+                                   /world/com, /world/com_reference; the 3D entries at ``log.pose_rate``
 """
 
 from __future__ import annotations
@@ -77,9 +84,11 @@ from typing import TYPE_CHECKING, Any, Protocol
 import numpy as np
 import rerun as rr
 
+from fsm_balance.log.config import LogConfig
 from fsm_balance.log.entries import SIM_TIME, EntryLog, Job, entity
 from fsm_balance.log.events import TextLog
 from fsm_balance.log.meta import blueprint, metadata
+from fsm_balance.log.rates import Rates
 from fsm_balance.log.reader import LogError
 from fsm_balance.log.world import World
 
@@ -94,14 +103,16 @@ class JsonSummary(Protocol):
 class Recorder:
     """Writes one run to ``path`` (.rrd); see the module docstring for the entity layout."""
 
-    def __init__(self, path: Path, *, flush_period: float = 1.0, pose_rate: float = 25.0) -> None:
-        """``flush_period`` [s simulated] between column flushes; ``pose_rate`` [Hz] of the 3D skeletons."""
-        if not (flush_period > 0.0 and pose_rate > 0.0):
-            raise LogError(f"Recorder: flush_period and pose_rate must be > 0, got {flush_period} and {pose_rate}")
+    def __init__(self, path: Path, *, flush_period: float = 5.0, config: LogConfig | None = None) -> None:
+        """``flush_period`` [s simulated] between column flushes (a chunk: ``flush_period / dt``
+        rows); ``config``: the rates (None: the ``log:`` section of the first controller's scenario)."""
+        if not flush_period > 0.0:
+            raise LogError(f"Recorder: flush_period must be > 0, got {flush_period}")
         self.path = Path(path)
         self.path.parent.mkdir(parents=True, exist_ok=True)
         self.flush_period = float(flush_period)
-        self.pose_rate = float(pose_rate)
+        self.config = config
+        self.rates: Rates | None = None  # set at the first tick (they need the control period)
         self.rec = rr.RecordingStream("fsm_balance", recording_id=f"{self.path.stem}-{uuid.uuid4().hex[:8]}")
         self.rec.save(self.path)
         self.calls = 0
@@ -115,7 +126,7 @@ class Recorder:
         self._tick_last = -1
         self._t_offset = 0.0  # [s] sim_time of the current controller's t = 0
         self._tick_offset = 0
-        self.capacity = 1  # rows buffered between flushes (set at the first tick)
+        self.capacity = 1  # [ticks] between flushes, and rows of a chunk (set at the first tick)
         self.entries: EntryLog | None = None
         self.world: World | None = None
         self.texts = TextLog(self.rec)
@@ -127,13 +138,14 @@ class Recorder:
         self.capacity = max(1, int(round(self.flush_period / ctl.dt)))
         rec = self.rec
         rec.send_recording_name(Path(str(ctl.scenario.path)).stem)
-        rec.log("/meta/run", rr.TextDocument(json.dumps(metadata(ctl), indent=2, default=float), media_type=rr.MediaType.TEXT), static=True)
+        self.rates = Rates(self.config if self.config is not None else ctl.config.log, ctl.dt)
+        rec.log("/meta/run", rr.TextDocument(json.dumps(metadata(ctl, self.rates), indent=2, default=float), media_type=rr.MediaType.TEXT), static=True)
         try:
             rec.log("/meta/scenario", rr.TextDocument(Path(ctl.scenario.path).read_text(), media_type=rr.MediaType.TEXT), static=True)
         except OSError:
             pass
-        self.entries = EntryLog(ctl.dt, self.capacity)
-        self.world = World(rec, ctl, self.capacity, max(1, int(round(1.0 / (self.pose_rate * ctl.dt)))))
+        self.entries = EntryLog(self.rates, self.capacity)
+        self.world = World(rec, ctl, self.capacity, self.rates.pose_every)
         rec.send_blueprint(blueprint(ctl))
 
     def _attach(self, ctl: Controller) -> None:
@@ -187,10 +199,10 @@ class Recorder:
         self.last_record_ms = elapsed * 1e3
 
     # -- flush and close -----------------------------------------------------------------------
-    def _flush(self) -> None:
-        """The buffered rows as send jobs, to be sent over the next half flush period."""
+    def _flush(self, every_row: bool = False) -> None:
+        """The buffers that fill a chunk (all with ``every_row``) as send jobs, to be sent over the next half flush period."""
         entries, world = self._parts()
-        self._jobs.extend(entries.take() + world.take())
+        self._jobs.extend(entries.take(every_row) + world.take(every_row))
         self._jobs_per_tick = -(-len(self._jobs) // max(1, self.capacity // 2))
 
     def _limits(self, ctl: Controller) -> None:
@@ -217,7 +229,7 @@ class Recorder:
         if ctl is not self._ctl:
             self._attach(ctl)
         self.texts.update(ctl, self._t_last, self._tick_offset + ctl.ticks - 1)
-        self._flush()
+        self._flush(every_row=True)
         while self._jobs:
             self._jobs.popleft()(self.rec)
         self._limits(ctl)

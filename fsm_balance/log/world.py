@@ -1,8 +1,10 @@
 """The run log's 3D view (``/world``): base pose, CoM, stick-figure skeletons and contact surfaces.
 
-Sampled at ``pose_rate`` [Hz] (reading pinocchio's placements costs ~40 µs per robot), each
+Sampled at ``log.pose_rate`` [Hz] (reading pinocchio's placements costs ~40 µs per robot), each
 part on its own tick of the cycle so no tick pays for all of them; buffered as numpy rows and
-sent after each flush with rerun's column API (``Transform3D``, ``Points3D``, ``LineStrips3D``).
+sent with rerun's column API (``Transform3D``, ``Points3D``, ``LineStrips3D``) once an entity
+holds ``capacity`` rows (one chunk per entity and ``capacity`` poses) and at close. What does
+not change (colours, radii, the surfaces' labels, the axes) is logged once, static.
 """
 
 from __future__ import annotations
@@ -27,6 +29,7 @@ class Rows:
     """Rows of ``width`` floats with their times, for one 3D entity."""
 
     def __init__(self, width: int, capacity: int) -> None:
+        self.capacity = capacity  # rows at which the entity is due for a flush
         self.t = np.empty(capacity)  # [s]
         self.tick = np.empty(capacity, dtype=np.int64)
         self.values = np.empty((capacity, width))
@@ -43,10 +46,11 @@ class Rows:
         self.n = n + 1
         return self.values[n]
 
-    def take(self) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
-        """(t, tick, values (n, width)), copies of the buffered rows, emptied; None when empty."""
+    def take(self, every_row: bool) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+        """(t, tick, values (n, width)), copies of the buffered rows, emptied, once they fill a chunk
+        (any rows with ``every_row``); None otherwise."""
         n = self.n
-        if n == 0:
+        if n == 0 or (n < self.capacity and not every_row):
             return None
         self.n = 0
         return self.t[:n].copy(), self.tick[:n].copy(), self.values[:n].copy()
@@ -136,17 +140,17 @@ class World:
             r[n + k, 0] = pts[j]
             r[n + k, 1] = oMf[fid].translation
 
-    def take(self) -> list[Job]:
-        """Send jobs for every buffered row, emptied."""
+    def take(self, every_row: bool = False) -> list[Job]:
+        """Send jobs for the entities whose rows fill a chunk (all of them with ``every_row``), emptied."""
         jobs: list[Job] = []
         for path, rows, kind in (("/world/robot/base", self.base, "transform"), ("/world/com", self.com, "points"),
                                  ("/world/com_reference", self.com_reference, "points")):
-            if (part := rows.take()) is not None:
+            if (part := rows.take(every_row)) is not None:
                 jobs.append(partial(_send, path=path, part=part, kind=kind, strips=1))
         for which, rows in self.skeletons.items():
-            if (part := rows.take()) is not None and self.n_segments[which]:
+            if (part := rows.take(every_row)) is not None and self.n_segments[which]:
                 jobs.append(partial(_send, path=f"/world/{which}/skeleton", part=part, kind="strips", strips=self.n_segments[which]))
-        if (part := self.surface_rows.take()) is not None and self.surfaces:
+        if (part := self.surface_rows.take(every_row)) is not None and self.surfaces:
             jobs.append(partial(_send, path="/world/robot/surfaces", part=part, kind="strips", strips=len(self.surfaces)))
         return jobs
 

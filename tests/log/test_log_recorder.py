@@ -11,6 +11,7 @@ from rerun.chunk import RrdReader
 
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.control.controller import Controller
+from fsm_balance.log.config import LogConfig
 from fsm_balance.log.reader import LogError, RunLog, read_events, read_scalars
 from fsm_balance.log.recorder import Recorder
 
@@ -33,7 +34,11 @@ def test_layout(log: RunLog) -> None:
     assert not missing
     t, q = log.scalars("/joints/q")
     assert q.shape == (len(t), len(log.metadata["joints"]))
-    np.testing.assert_allclose(t, np.arange(len(t)) * DT, atol=1e-9)  # one row per tick from t = 0, flushes stitched
+    every = round(1.0 / (log.metadata["log"]["rate"] * DT))  # not a report signal: at log.rate
+    np.testing.assert_allclose(t, np.arange(len(t)) * every * DT, atol=1e-9)
+    assert len(t) == round(2.0 / DT) // every
+    t, _x = log.scalars("/com/error/x")  # a report signal: one row per tick from t = 0, flushes stitched
+    np.testing.assert_allclose(t, np.arange(len(t)) * DT, atol=1e-9)
     assert len(t) == round(2.0 / DT)
 
 
@@ -58,9 +63,12 @@ def test_com_error_matches_the_controller(log: RunLog, half_sitting_run: LoggedR
     ex, ey, ez = (log.scalars(f"/com/error/{c}")[1] for c in "xyz")
     assert np.hypot(ex, ey) == pytest.approx(err, abs=1e-12)
     for i, c in enumerate("xyz"):
-        measured = log.scalars(f"/com/measured/{c}")[1]
-        reference = log.scalars(f"/com/reference/{c}")[1]
-        np.testing.assert_allclose((ex, ey, ez)[i], measured - reference, atol=1e-15)
+        t_m, measured = log.scalars(f"/com/measured/{c}")
+        t_r, reference = log.scalars(f"/com/reference/{c}")
+        idx = np.searchsorted(t, t_m)  # those are at log.rate: the error on their ticks
+        np.testing.assert_array_equal(t[idx], t_m)
+        np.testing.assert_array_equal(t_r, t_m)
+        np.testing.assert_allclose((ex, ey, ez)[i][idx], measured - reference, atol=1e-15)
 
 
 def test_contacts_match_the_summary(log: RunLog, half_sitting_run: LoggedRun) -> None:
@@ -153,7 +161,9 @@ def test_balance_signals_and_reference_wrench(balance_run: LoggedRun) -> None:
         t_meas, f_meas = log.scalars(f"/contacts/{foot}/force/z")
         idx = np.searchsorted(t_meas, t_ref)
         np.testing.assert_allclose(t_meas[idx], t_ref, atol=1e-9)
-        np.testing.assert_allclose(err, f_meas[idx] - f_ref, atol=1e-9)
+        at_ref = np.searchsorted(t_err, t_ref)  # the reference is at log.rate, the error (a report signal) at every tick
+        np.testing.assert_allclose(t_err[at_ref], t_ref, atol=1e-9)
+        np.testing.assert_allclose(err[at_ref], f_meas[idx] - f_ref, atol=1e-9)
         assert t_err[0] > 0.1 and abs(err[0]) < 1.0  # [N] the reference is the wrench measured when it was captured
         assert 250.0 < f_ref[0] < 360.0  # about half the weight
 
@@ -181,7 +191,7 @@ def test_entries_that_come_go_and_decimate(tmp_path: Path) -> None:
     one stops (and starts again when re-added), a None sample is a gap, ``rate`` decimates."""
     scenario = load_scenario(ROOT / "configs/half_sitting.yaml", [])
     path = tmp_path / "entries.rrd"
-    recorder = Recorder(path, flush_period=0.05)  # 10 ticks: layout changes fall inside and across flushes
+    recorder = Recorder(path, flush_period=0.05, config=LogConfig(rate=None))  # 10 ticks: layout changes fall inside and across flushes
     ctl = Controller(scenario, recorder=recorder)
     owner, slow = object(), object()
     ctl.logger.add(slow, "mine/slow", lambda: ctl.ticks, rate=50.0)  # every 4th tick at 5 ms
