@@ -39,7 +39,7 @@ class LogEntry:
     getter: Getter
     unit: str = ""
     labels: tuple[str, ...] = ()  # one per component (rerun leaves /<name>/<label>); () with size 1: a scalar
-    rate: float | None = None  # [Hz] decimation for signals a person does not need at the tick rate; None: every tick
+    rate: float | None = None  # [Hz] in the run log; None: the log's default (log.rate); math.inf: every tick (fsm_balance/log/rates.py)
     width: int = 0  # components of an unlabelled vector (one multi-series entity); 0: len(labels) or 1
 
     @property
@@ -66,8 +66,9 @@ class Logger:
 
     def add(self, source: object, name: str, getter: Getter, *, unit: str = "", labels: tuple[str, ...] | list[str] = (),
             rate: float | None = None, size: int = 0) -> LogEntry:
-        """Log ``getter()`` every tick under ``name``: a scalar, a vector with ``labels`` (x, y, z, ...),
-        or an unlabelled vector of ``size`` components."""
+        """Log ``getter()`` under ``name``: a scalar, a vector with ``labels`` (x, y, z, ...), or an
+        unlabelled vector of ``size`` components. The getter is called on the ticks the log writes
+        it, at ``rate`` [Hz] (None: the scenario's ``log.rate``; the report's signals: every tick)."""
         if not name or name.startswith("/") or name.endswith("/"):
             raise TelemetryError(f"log entry name '{name}': a non-empty path like 'stabilizer/dcm/error' (no leading or trailing '/')")
         held = self._entries.get(name)
