@@ -1,4 +1,4 @@
-"""The run log: every tick of a run into a rerun ``.rrd`` file, cheaply.
+"""The run log: a run into a rerun ``.rrd`` file, cheaply (the report's signals at every tick, the rest decimated).
 
 ``Recorder(path)`` opens the file; the controller calls :meth:`Recorder.record` at the end of
 every tick and the runner :meth:`Recorder.close` once, with the run summary. ``record`` calls
@@ -27,7 +27,7 @@ registers (``<s>`` a robot surface, ``<task>`` a solver task)::
 
     /meta/run                      static JSON text: scenario, robot, control mode, backend, dt,
                                    joint names, surfaces (body, size, sole half extents),
-                                   initial contacts (friction), metrics settings
+                                   initial contacts (friction), metrics settings, the log's rates
     /meta/scenario                 static: the scenario YAML as written
     /meta/summary                  static JSON text: the run summary, written at close
     /joints/q, /joints/v           measured joint positions [rad] / velocities [rad/s], one line
