@@ -61,6 +61,7 @@ states:
   Tune: {base: Knob, gain: 1.5}
 init: Tune
 transitions: []
+log: {rate: null}  # the plugin's entries at every tick (the checks below compare ticks; by default 25 Hz)
 '''
 
 
