@@ -44,7 +44,7 @@ def matches(name: str, pattern: str) -> bool:
 
 def every_of(rate: float | None, dt: float) -> int:
     """Ticks between samples at ``rate`` [Hz] for a control period ``dt`` [s] (None: 1)."""
-    return 1 if rate is None else max(1, int(round(1.0 / (rate * dt))))
+    return 1 if rate is None else max(1, round(1.0 / (rate * dt)))
 
 
 class Rates:

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from loghelpers import DT, ROOT, LoggedRun
+from loghelpers import DT, ROOT
 from rerun.chunk import RrdReader
 
 from fsm_balance.config.loader import load_scenario
