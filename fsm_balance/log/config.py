@@ -23,6 +23,9 @@ def _rate(value: Any) -> str | None:
     return None if value is None else positive(value)
 
 
+_rate.json_schema = {"exclusiveMinimum": 0}  # type: ignore[attr-defined]  # the bound of the number (null allowed)
+
+
 @dataclass(frozen=True, kw_only=True)
 class LogConfig:
     """Decimation of the rerun log; the report's signals (:data:`~fsm_balance.log.rates.REPORT_SIGNALS`)
