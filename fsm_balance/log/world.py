@@ -9,6 +9,7 @@ not change (colours, radii, the surfaces' labels, the axes) is logged once, stat
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from functools import partial
 from typing import TYPE_CHECKING
 
@@ -56,10 +57,23 @@ class Rows:
         return self.t[:n].copy(), self.tick[:n].copy(), self.values[:n].copy()
 
 
-def skeleton_segments(model: RobotModel) -> tuple[np.ndarray, np.ndarray, list[tuple[int, int]], list[int]]:
-    """A stick figure: (start joints, end joints) of the segments, (joint, surface frame) end
-    segments, and the joints whose origins are read. Joints at their parent's origin (hip,
-    ankle, wrist chains) are merged into it: half as many placements to read per pose."""
+@dataclass(frozen=True)
+class Skeleton:
+    """A stick figure as line strips along the kinematic chains: each pose row holds the points
+    ``table[order]`` (``table``: the joint origins, then the surface frames' positions), cut into
+    strips of ``lengths`` points. A point shared by two segments is written once per chain, not
+    once per segment (23 points instead of 36 for JVRC-1)."""
+
+    read: tuple[int, ...]  # joints whose origins are read
+    frames: tuple[int, ...]  # surface frames, at table rows njoints + k
+    order: np.ndarray  # (points,) rows of the table, strip after strip
+    lengths: tuple[int, ...]  # points per strip
+
+
+def skeleton_chains(model: RobotModel) -> Skeleton:
+    """The stick figure of ``model``: joint-to-joint segments and joint-to-surface end segments,
+    joined into chains from the floating base. Joints at their parent's origin (hip, ankle, wrist
+    chains) are merged into it: half as many placements to read per pose."""
     pin_model = model.model
     parents = list(pin_model.parents)
 
@@ -72,11 +86,28 @@ def skeleton_segments(model: RobotModel) -> tuple[np.ndarray, np.ndarray, list[t
         return j
 
     kept = [j for j in range(2, pin_model.njoints) if distinct(j)]
-    ends = [(anchor(pin_model.frames[model.frame_id(name)].parentJoint), model.frame_id(name))
-            for name in model.module.surfaces if model.has_frame(name)]
-    starts = np.array([anchor(parents[j]) for j in kept], dtype=int)
-    read = sorted({1, *kept, *(j for j, _ in ends)})
-    return starts, np.array(kept, dtype=int), ends, read
+    frames = [model.frame_id(name) for name in model.module.surfaces if model.has_frame(name)]
+    children: dict[int, list[int]] = {}
+    for j in kept:
+        children.setdefault(anchor(parents[j]), []).append(j)
+    for k, fid in enumerate(frames):
+        children.setdefault(anchor(pin_model.frames[fid].parentJoint), []).append(pin_model.njoints + k)
+    strips: list[list[int]] = []
+
+    def walk(node: int, strip: list[int]) -> None:
+        kids = children.get(node, [])
+        if not kids:
+            strips.append(strip)
+            return
+        walk(kids[0], [*strip, kids[0]])
+        for kid in kids[1:]:
+            walk(kid, [node, kid])
+
+    walk(1, [1])
+    strips = [st for st in strips if len(st) > 1]
+    read = tuple(sorted({1, *kept, *(anchor(pin_model.frames[fid].parentJoint) for fid in frames)}))
+    order = np.array([n for st in strips for n in st], dtype=int)
+    return Skeleton(read, tuple(frames), order, tuple(len(st) for st in strips))
 
 
 class World:
@@ -85,10 +116,10 @@ class World:
     def __init__(self, rec: rr.RecordingStream, ctl: Controller, capacity: int, every: int) -> None:
         self.every = every  # [ticks] between poses
         self.models = {"robot": ctl.real, "control": ctl.robot}
-        self.segments = {which: skeleton_segments(model) for which, model in self.models.items()}
-        self.points = {which: np.zeros((model.model.njoints, 3)) for which, model in self.models.items()}  # joint origins [m], scratch
-        self.n_segments = {which: len(s[0]) + len(s[2]) for which, s in self.segments.items()}
-        self.skeletons = {which: Rows(n * 6, capacity) for which, n in self.n_segments.items()}
+        self.figures = {which: skeleton_chains(model) for which, model in self.models.items()}
+        self.points = {which: np.zeros((model.model.njoints + len(self.figures[which].frames), 3))
+                       for which, model in self.models.items()}  # joint origins, then surface frames [m], scratch
+        self.skeletons = {which: Rows(3 * len(f.order), capacity) for which, f in self.figures.items()}
         self.surfaces = {name: s.corners() for name, s in ctl.module.surfaces.items() if ctl.real.has_frame(name)}
         self.surface_rows = Rows(len(self.surfaces) * 15, capacity)
         self.base = Rows(7, capacity)
@@ -126,19 +157,17 @@ class World:
                 r[k, 4] = world[0]
 
     def _skeleton(self, which: str, row: np.ndarray) -> None:
-        starts, ends_j, ends, read = self.segments[which]
-        data = self.models[which].data
+        figure = self.figures[which]
+        model = self.models[which]
+        data = model.data
         oMi, oMf = data.oMi, data.oMf
         pts = self.points[which]
-        for j in read:
+        for j in figure.read:
             pts[j] = oMi[j].translation
-        r = row.reshape(-1, 2, 3)
-        n = len(starts)
-        r[:n, 0] = pts[starts]
-        r[:n, 1] = pts[ends_j]
-        for k, (j, fid) in enumerate(ends):
-            r[n + k, 0] = pts[j]
-            r[n + k, 1] = oMf[fid].translation
+        n = model.model.njoints
+        for k, fid in enumerate(figure.frames):
+            pts[n + k] = oMf[fid].translation
+        row.reshape(-1, 3)[:] = pts[figure.order]
 
     def take(self, every_row: bool = False) -> list[Job]:
         """Send jobs for the entities whose rows fill a chunk (all of them with ``every_row``), emptied."""
@@ -146,17 +175,18 @@ class World:
         for path, rows, kind in (("/world/robot/base", self.base, "transform"), ("/world/com", self.com, "points"),
                                  ("/world/com_reference", self.com_reference, "points")):
             if (part := rows.take(every_row)) is not None:
-                jobs.append(partial(_send, path=path, part=part, kind=kind, strips=1))
+                jobs.append(partial(_send, path=path, part=part, kind=kind, lengths=()))
         for which, rows in self.skeletons.items():
-            if (part := rows.take(every_row)) is not None and self.n_segments[which]:
-                jobs.append(partial(_send, path=f"/world/{which}/skeleton", part=part, kind="strips", strips=self.n_segments[which]))
+            if (part := rows.take(every_row)) is not None and self.figures[which].lengths:
+                jobs.append(partial(_send, path=f"/world/{which}/skeleton", part=part, kind="strips", lengths=self.figures[which].lengths))
         if (part := self.surface_rows.take(every_row)) is not None and self.surfaces:
-            jobs.append(partial(_send, path="/world/robot/surfaces", part=part, kind="strips", strips=len(self.surfaces)))
+            jobs.append(partial(_send, path="/world/robot/surfaces", part=part, kind="strips", lengths=(5,) * len(self.surfaces)))
         return jobs
 
 
-def _send(rec: rr.RecordingStream, *, path: str, part: tuple[np.ndarray, np.ndarray, np.ndarray], kind: str, strips: int) -> None:
-    """One entity's rows: a base pose (translation, quaternion xyzw), points, or ``strips`` line strips a row."""
+def _send(rec: rr.RecordingStream, *, path: str, part: tuple[np.ndarray, np.ndarray, np.ndarray], kind: str,
+          lengths: tuple[int, ...]) -> None:
+    """One entity's rows: a base pose (translation, quaternion xyzw), points, or line strips of ``lengths`` points a row."""
     t, tick, v = part
     index = [rr.TimeColumn(SIM_TIME, duration=t), rr.TimeColumn(TICK, sequence=tick)]
     if kind == "transform":
@@ -164,6 +194,11 @@ def _send(rec: rr.RecordingStream, *, path: str, part: tuple[np.ndarray, np.ndar
     elif kind == "points":
         columns = rr.Points3D.columns(positions=v)
     else:
-        points = v.shape[1] // (3 * strips)
-        columns = rr.LineStrips3D.columns(strips=v.reshape(-1, points, 3)).partition([strips] * v.shape[0])
+        points = v.reshape(v.shape[0], -1, 3)
+        if len(set(lengths)) == 1:
+            strips: np.ndarray | list[np.ndarray] = points.reshape(-1, lengths[0], 3)
+        else:
+            cuts = np.cumsum(lengths)[:-1]
+            strips = [strip for row in points for strip in np.split(row, cuts)]
+        columns = rr.LineStrips3D.columns(strips=strips).partition([len(lengths)] * v.shape[0])
     rec.send_columns(path, indexes=index, columns=columns)

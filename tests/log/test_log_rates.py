@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from itertools import pairwise
 from pathlib import Path
 
 import numpy as np
@@ -16,6 +17,7 @@ from fsm_balance.log.config import LogConfig
 from fsm_balance.log.reader import SIM_TIME, RunLog
 from fsm_balance.log.recorder import Recorder
 from fsm_balance.log.report import make_report
+from fsm_balance.log.world import skeleton_chains
 
 ROW_BYTES = 16 + 8 + 4  # a scalar row without its values: row id, sim_time [ns], list offset (arrow, uncompressed)
 ROW_BYTES_3D = 16 + 8 + 8  # a 3D row without its values: row id, sim_time, tick
@@ -126,3 +128,16 @@ def test_size_per_simulated_minute_is_within_the_rates_bound(tmp_path: Path) -> 
     per_minute = (sizes[1] - sizes[0]) * 60.0 / 2.0
     bound = (bounds[1] - bounds[0]) * 60.0 / 2.0
     assert 0.0 < per_minute < bound
+
+
+def test_skeleton_chains_draw_every_segment_once() -> None:
+    """The stick figure's strips form a tree: each joint and surface frame ends one segment, none is
+    drawn twice, and a point is repeated only where a chain branches."""
+    model = Controller(load_scenario(ROOT / "configs/hand_on_table.yaml", [])).real
+    figure = skeleton_chains(model)
+    strips = np.split(figure.order, np.cumsum(figure.lengths)[:-1])
+    pairs = [(int(a), int(b)) for strip in strips for a, b in pairwise(strip)]
+    assert len(pairs) == len(set(pairs))
+    n = model.model.njoints
+    assert sorted(b for _a, b in pairs) == sorted([j for j in figure.read if j != 1] + [n + k for k in range(len(figure.frames))])
+    assert len(figure.order) == len(pairs) + len(figure.lengths) < 2 * len(pairs)
