@@ -33,4 +33,4 @@ class LogConfig:
 
     rate: float | None = field(default=25.0, metadata=check(_rate))  # [Hz] default of scalar entries; None: every tick
     pose_rate: float = field(default=25.0, metadata=check(positive))  # [Hz] the 3D entities under /world
-    full_rate: tuple[str, ...] = ()  # entity patterns (fnmatch, no leading "/") also kept at every tick
+    full_rate: tuple[str, ...] = ()  # entity patterns also kept at every tick ("tasks/*/eval"; fnmatch per path segment)
