@@ -9,6 +9,8 @@ import sys
 import time
 from pathlib import Path
 
+from ticking_run import ticking_command
+
 ROOT = Path(__file__).resolve().parents[2]
 HALF = str(ROOT / "configs/half_sitting.yaml")
 
@@ -29,10 +31,11 @@ def test_fall_exits_3_with_a_summary(tmp_path: Path) -> None:
 def test_sigterm_ends_cleanly_and_writes_the_summary(tmp_path: Path) -> None:
     summary = tmp_path / "s.json"
     proc = subprocess.Popen(
-        [sys.executable, "-m", "fsm_balance.cli", "run", HALF, "--headless", "--realtime", "--duration", "60", "--summary", str(summary), "--no-log"],
+        ticking_command("run", HALF, "--headless", "--realtime", "--duration", "60", "--summary", str(summary), "--no-log"),
         stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
     )
-    time.sleep(6.0)  # imports + a couple of real-time seconds
+    assert proc.stdout is not None and [proc.stdout.readline().strip() for _ in range(2)] == ["started", "ticking"]
+    time.sleep(2.0)  # the run is going: a couple of real-time seconds of it
     proc.send_signal(signal.SIGTERM)
     out, err = proc.communicate(timeout=60)
     assert proc.returncode == 0, err

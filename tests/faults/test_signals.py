@@ -6,38 +6,20 @@ from __future__ import annotations
 import json
 import signal
 import subprocess
-import sys
 import time
 from pathlib import Path
 
 import pytest
+from ticking_run import ticking_command
 
 ROOT = Path(__file__).resolve().parents[2]
 HALF = str(ROOT / "configs/half_sitting.yaml")
 POLL = 0.05  # [s] between checks of the child (a wait, not a measured figure)
 
 
-# ``fsm-balance`` that prints "started" once in Python (a signal before that kills the interpreter
-# before any code of ours runs) and "ticking" at its 10th tick (the run is going)
-TICKING = """
-import sys
-from fsm_balance.cli import main
-from fsm_balance.control import loop
-real_tick = loop.tick
-def tick(ctl):
-    real_tick(ctl)
-    if ctl.ticks == 10:
-        print("ticking", flush=True)
-loop.tick = tick
-print("started", flush=True)
-sys.exit(main())
-"""
-
-
 def start(tmp_path: Path, duration: str) -> tuple[subprocess.Popen[str], Path, Path]:
     summary, log = tmp_path / "s.json", tmp_path / "run.rrd"
-    proc = subprocess.Popen([sys.executable, "-c", TICKING, "run", HALF, "--headless", "--duration", duration,
-                             "--summary", str(summary), "--log", str(log)],
+    proc = subprocess.Popen(ticking_command("run", HALF, "--headless", "--duration", duration, "--summary", str(summary), "--log", str(log)),
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     return proc, summary, log
 

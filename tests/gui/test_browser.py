@@ -12,9 +12,14 @@ import pytest
 CHROMIUM = Path("/usr/bin/chromium")
 ARGS = ["--no-sandbox", "--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--disable-background-networking",
         "--disable-component-update", "--disable-sync", "--no-first-run"]
+# The browser tests share one xdist group, so they never run at the same time: each Chromium
+# rasterizes WebGL in software (swiftshader) on a full core while the run it watches paces itself to
+# real time; two at once on two cores starve both runs.
+ONE_BROWSER_AT_A_TIME = pytest.mark.xdist_group("chromium")
 
 pytestmark = [
     pytest.mark.slow,
+    ONE_BROWSER_AT_A_TIME,
     pytest.mark.skipif(not CHROMIUM.exists(), reason="no /usr/bin/chromium (apt-get install -y chromium)"),
 ]
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install 'fsm-balance[test]')")

@@ -9,10 +9,11 @@ from pathlib import Path
 import pytest
 
 from conftest import ROOT
-from test_browser import ARGS, CHROMIUM, orange_mask
+from test_browser import ARGS, CHROMIUM, ONE_BROWSER_AT_A_TIME, orange_mask
 
 pytestmark = [
     pytest.mark.slow,
+    ONE_BROWSER_AT_A_TIME,
     pytest.mark.skipif(not CHROMIUM.exists(), reason="no /usr/bin/chromium (apt-get install -y chromium)"),
 ]
 sync_api = pytest.importorskip("playwright.sync_api", reason="playwright is not installed (pip install 'fsm-balance[test]')")

@@ -8,6 +8,7 @@ one WebGL canvas (no DOM to query) and takes minutes to start under a software r
 
 from __future__ import annotations
 
+import contextlib
 import socket
 import subprocess
 import sys
@@ -21,10 +22,14 @@ from conftest import ROOT, SCENARIO
 from test_panel_ws import _listening_addresses
 
 
-def _free_port() -> int:
-    with socket.socket() as s:
-        s.bind(("127.0.0.1", 0))
-        return int(s.getsockname()[1])
+def _free_ports(count: int) -> list[int]:
+    """``count`` distinct free loopback ports: all held bound until all are picked (picked one after
+    another, the kernel may hand the same released port out twice)."""
+    with contextlib.ExitStack() as stack:
+        sockets = [stack.enter_context(socket.socket()) for _ in range(count)]
+        for s in sockets:
+            s.bind(("127.0.0.1", 0))
+        return [int(s.getsockname()[1]) for s in sockets]
 
 
 @pytest.mark.slow
@@ -32,7 +37,7 @@ def test_serve_web_on_loopback(tmp_path: Path) -> None:
     rrd = tmp_path / "x.rrd"
     subprocess.run([sys.executable, "-m", "fsm_balance.cli", "run", str(SCENARIO), "--headless", "--duration", "0.2",
                     "--log", str(rrd)], cwd=ROOT, check=True, capture_output=True, timeout=120)
-    web, grpc = _free_port(), _free_port()
+    web, grpc = _free_ports(2)
     proc = subprocess.Popen([sys.executable, "-m", "rerun", "--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(web),
                              "--port", str(grpc), str(rrd)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:

@@ -6,11 +6,16 @@ import json
 from dataclasses import dataclass
 from pathlib import Path
 
+import pytest
+
 from fsm_balance.control.runner import RunOptions, run_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
 DT = 0.005  # [s] control period of the configs
 PUSH = {"at": 0.6, "body": "WAIST_R_S", "force": [40.0, 0.0, 0.0], "duration": 0.1}  # [s], [N]: a nudge it survives
+# The files that use conftest.py's session-scoped runs share one xdist group: one worker runs them
+# all, so each run is simulated once (tests/conftest.py otherwise makes each file its own group).
+SHARES_THE_LOGGED_RUNS = pytest.mark.xdist_group("logged_runs")
 
 
 @dataclass

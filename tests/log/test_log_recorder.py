@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from loghelpers import DT, PUSH, ROOT, LoggedRun
+from loghelpers import DT, PUSH, ROOT, SHARES_THE_LOGGED_RUNS, LoggedRun
 from rerun.chunk import RrdReader
 
 from fsm_balance.config.loader import load_scenario
@@ -14,6 +14,7 @@ from fsm_balance.control.controller import Controller
 from fsm_balance.log.reader import LogError, RunLog, read_events, read_scalars
 from fsm_balance.log.recorder import Recorder
 
+pytestmark = SHARES_THE_LOGGED_RUNS
 
 
 @pytest.fixture(scope="module")

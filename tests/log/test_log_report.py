@@ -6,13 +6,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from loghelpers import DT, PUSH, LoggedRun
+from loghelpers import DT, PUSH, SHARES_THE_LOGGED_RUNS, LoggedRun
 
 from fsm_balance.cli import main as cli_main
 from fsm_balance.log.reader import RunLog, read_scalars
 from fsm_balance.log.report import BALANCE_REF, main, make_report, push_spans
 
 FIGURES = ("com_error", "cop", "normal_force", "friction_ratio")
+
+pytestmark = SHARES_THE_LOGGED_RUNS
 
 
 def _check_plotted(report, rrd: Path) -> None:  # noqa: ANN001

@@ -107,11 +107,14 @@ def test_identical_rows_inline_and_on_the_pool(swept: Path) -> None:
     assert _rows(PoolExecutor(2)) == inline
 
 
-def test_identical_rows_on_ray() -> None:
+def test_identical_rows_on_ray(monkeypatch: pytest.MonkeyPatch) -> None:
     ray = pytest.importorskip("ray", reason="Ray is not installed (pip install -e '.[cluster]')")
     from fsm_balance.sweep.executors import RayExecutor
 
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
+    # a cluster of this test's own: without address="local" (and with RAY_ADDRESS set), ray.init
+    # joins the latest cluster that `ray start` left on this machine, another process's workers
+    monkeypatch.delenv("RAY_ADDRESS", raising=False)
+    ray.init(address="local", num_cpus=2, include_dashboard=False, log_to_driver=False)
     try:
         assert _rows(RayExecutor("auto")) == _rows(InlineExecutor())
     finally:
