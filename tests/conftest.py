@@ -32,6 +32,7 @@ def task_types() -> dict[str, type[Task]]:
     return load_task_types()
 
 
+@pytest.hookimpl(optionalhook=True)  # an xdist hook: pytest without xdist ignores it
 def pytest_xdist_auto_num_workers(config: pytest.Config) -> int | None:
     """``-n auto``: one worker per CPU this process may run on (its affinity: ``taskset`` and
     container CPU sets count, where psutil, xdist's default, counts the machine's physical cores);
