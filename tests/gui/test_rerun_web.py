@@ -9,6 +9,8 @@ one WebGL canvas (no DOM to query) and takes minutes to start under a software r
 from __future__ import annotations
 
 import contextlib
+import os
+import signal
 import socket
 import subprocess
 import sys
@@ -38,8 +40,11 @@ def test_serve_web_on_loopback(tmp_path: Path) -> None:
     subprocess.run([sys.executable, "-m", "fsm_balance.cli", "run", str(SCENARIO), "--headless", "--duration", "0.2",
                     "--log", str(rrd)], cwd=ROOT, check=True, capture_output=True, timeout=120)
     web, grpc = _free_ports(2)
+    # `python -m rerun` runs the rerun binary as its child: a session of its own lets the test end both
+    # (terminating the wrapper alone leaves the server running, its ports and a core taken)
     proc = subprocess.Popen([sys.executable, "-m", "rerun", "--serve-web", "--bind", "127.0.0.1", "--web-viewer-port", str(web),
-                             "--port", str(grpc), str(rrd)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                             "--port", str(grpc), str(rrd)], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
+                            start_new_session=True)
     try:
         page = b""
         deadline = time.monotonic() + 60.0
@@ -52,5 +57,6 @@ def test_serve_web_on_loopback(tmp_path: Path) -> None:
         for port in (web, grpc):
             assert _listening_addresses(port) == {"0100007F"}, f"port {port} listens beyond loopback"
     finally:
-        proc.terminate()
+        with contextlib.suppress(ProcessLookupError):  # the whole session already ended
+            os.killpg(proc.pid, signal.SIGTERM)
         proc.wait(10)
