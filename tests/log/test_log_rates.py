@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from loghelpers import DT, ROOT
+from loghelpers import DT, ROOT, SHARES_THE_LOGGED_RUNS
 from rerun.chunk import RrdReader
 
 from fsm_balance.config.loader import load_scenario
@@ -18,6 +18,8 @@ from fsm_balance.log.reader import SIM_TIME, RunLog
 from fsm_balance.log.recorder import Recorder
 from fsm_balance.log.report import make_report
 from fsm_balance.log.world import skeleton_chains
+
+pytestmark = SHARES_THE_LOGGED_RUNS
 
 ROW_BYTES = 16 + 8 + 4  # a scalar row without its values: row id, sim_time [ns], list offset (arrow, uncompressed)
 ROW_BYTES_3D = 16 + 8 + 8  # a 3D row without its values: row id, sim_time, tick
