@@ -108,10 +108,13 @@ def test_static_documents(log: RunLog, half_sitting_run: LoggedRun) -> None:
         assert summary[key] == half_sitting_run.summary[key]
 
 
-def test_record_is_cheap(half_sitting_run: LoggedRun) -> None:
-    """A loose regression bound (a rec.log per value would be ~10x this); benchmarks/bench_recorder.py measures it."""
+def test_the_recorder_logs_its_own_cost(half_sitting_run: LoggedRun) -> None:
+    """The recorder times itself into /perf/record_ms (a real duration from the second logged tick
+    on: finite, not negative, not all equal; the first has no previous record). How cheap it is is
+    measured by benchmarks/bench_recorder.py: timing stays out of tests."""
     _t, ms = read_scalars(half_sitting_run.rrd, "/perf/record_ms")
-    assert np.nanmedian(ms) < 1.0
+    ms = ms[1:]
+    assert len(ms) > 0 and np.all(np.isfinite(ms)) and np.all(ms >= 0.0) and np.ptp(ms) > 0.0
 
 
 def test_panel_actions_pushes_and_reset(tmp_path: Path) -> None:
