@@ -37,6 +37,10 @@ perturbations:                  # [s] one per stage (the FSM's timing is determi
   - {at: 11.5, body: WAIST_R_S, force: [-40.0, 0.0, 0.0], duration: 0.1}   # feet + both hands
   - {at: 19.0, body: WAIST_R_S, force: [-40.0, 0.0, 0.0], duration: 0.1}   # feet + right hand
   - {at: 25.0, body: WAIST_R_S, force: [-40.0, 0.0, 0.0], duration: 0.1}   # feet
+# The persistent compliant balance (fsm_balance/balance/component.py): the Balance state's config, run
+# from the first tick to the last under every state; motion states hand it their CoM targets.
+#   --set balance.enabled=false: off (the balance states then run only as states)
+balance: {state: Balance}
 states:
   Stand:
     base: HalfSitting

@@ -36,6 +36,10 @@ contacts:
   - {robot_surface: RightFoot, env_surface: floor}
 perturbations:                  # backwards at the torso, ~1 s after the balance captured its reference
   - {at: 17.0, body: WAIST_R_S, force: [-90.0, 0.0, 0.0], duration: 0.1}
+# The persistent compliant balance (fsm_balance/balance/component.py): the Compliant state's config, run
+# from the first tick to the last under every state; motion states hand it their CoM targets.
+#   --set balance.enabled=false: off (the balance states then run only as states)
+balance: {state: Compliant}
 states:
   Stand:
     base: HalfSitting

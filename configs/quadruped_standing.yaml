@@ -34,6 +34,10 @@ perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 
   - {at: 3.0, body: base, force: [160.0, 0.0, 0.0], duration: 0.1}
   - {at: 5.0, body: base, force: [0.0, 130.0, 0.0], duration: 0.1}
   - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 30.0], duration: 0.1}
+# The persistent compliant balance (fsm_balance/balance/component.py): the Compliant state's config, run
+# from the first tick to the last under every state; motion states hand it their CoM targets.
+#   --set balance.enabled=false: off (the balance states then run only as states)
+balance: {state: Compliant}
 states:
   Stand:
     base: HalfSitting

@@ -21,6 +21,10 @@ perturbations:                  # the pad scenario's pushes, so rigid and compli
   - {at: 3.0, body: WAIST_R_S, force: [180.0, 0.0, 0.0], duration: 0.1}
   - {at: 6.0, body: WAIST_R_S, force: [-125.0, 0.0, 0.0], duration: 0.1}
   - {at: 9.0, body: WAIST_R_S, force: [0.0, 160.0, 0.0], duration: 0.1}
+# The persistent compliant balance (fsm_balance/balance/component.py): the Compliant state's config, run
+# from the first tick to the last under every state; motion states hand it their CoM targets.
+#   --set balance.enabled=false: off (the balance states then run only as states)
+balance: {state: Compliant}
 states:
   Stand:
     base: HalfSitting

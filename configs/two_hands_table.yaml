@@ -36,6 +36,10 @@ contacts:
 perturbations:                  # §4.3.2: a push, then a stronger one 2 s later (0.1 s each, at the torso)
   - {at: 17.0, body: WAIST_R_S, force: [-40.0, 0.0, 0.0], duration: 0.1}
   - {at: 19.0, body: WAIST_R_S, force: [-50.0, 0.0, 0.0], duration: 0.1}
+# The persistent compliant balance (fsm_balance/balance/component.py): the Compliant state's config, run
+# from the first tick to the last under every state; motion states hand it their CoM targets.
+#   --set balance.enabled=false: off (the balance states then run only as states)
+balance: {state: Compliant}
 states:
   Stand:
     base: HalfSitting

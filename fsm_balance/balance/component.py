@@ -47,6 +47,7 @@ from fsm_balance.balance.estimation import BalanceEstimation, approach_key, surf
 from fsm_balance.balance.estimation_telemetry import register_estimation, summarize
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.balance.predicted_wrench import PredictedWrenchLimits
+from fsm_balance.balance.wrench_feedforward import ExternalWrench, WrenchFeedforward, equilibrium_rhs
 from fsm_balance.errors import ConfigError
 from fsm_balance.solver.task import Task
 
@@ -83,7 +84,12 @@ class BalanceComponent:
         self.tick_gain_ms: list[float] = []  # [ms] the gains computed inside the tick (first capture, contact changes)
         self.relinearizations = 0
         self.relin = Relinearization(config.relinearize_latency)
+        self.feedforward = WrenchFeedforward()  # the reference wrenches along c*(t) (wrench_feedforward.py)
+        self._pending_b: np.ndarray | None = None  # the equilibrium a re-linearisation in the worker balances
         self.running = False
+        sensed = {fs.surface for fs in ctl.module.config.force_sensors.values()}
+        self._sensed = tuple(s for s in ctl.module.surfaces if s in sensed)
+        self._external_now: list[ExternalWrench] = []
 
     # -- lifecycle -------------------------------------------------------------------------------
     def start(self, ctl: Controller) -> None:
@@ -194,7 +200,7 @@ class BalanceComponent:
             surfaces = self.active
             forces, moments = balanced_wrenches(np.array([R @ geometry.contact(s).position for s in surfaces]),
                                                 np.array([ref[s][0] for s in surfaces]), np.array([ref[s][1] for s in surfaces]),
-                                                geometry.mass, self.reference.acceleration)
+                                                self._equilibrium(obs))
             contacts = tuple(dataclasses.replace(geometry.contact(s), force=f, moment=t) for s, f, t in zip(surfaces, forces, moments))
             geometry = dataclasses.replace(geometry, contacts=contacts, plan_com=self.law.targets.com,
                                            plan_base_rotation=self.law.targets.base_rotation)
@@ -206,6 +212,7 @@ class BalanceComponent:
         self.relin.cancel()
         gain = self.law.capture(self._geometry(obs, relinearize=False), self.active)
         self.tick_gain_ms.append(gain.ms)
+        self.feedforward.captured(self._equilibrium(obs))
         feedback = self.law.feedback
         self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, self.reference.offset, obs.base_rotation))
         self.last_capture = obs.time
@@ -243,6 +250,7 @@ class BalanceComponent:
         if ctl.control_mode == "torque":
             self._feed_measured_wrenches(ctl)
         obs = self.observation = self.observe(ctl)
+        self._external_now = self._external(ctl, obs)
         regain = self._estimate(ctl, obs)
         if changed and self.law.captured:
             self.capture(ctl, obs)
@@ -251,8 +259,11 @@ class BalanceComponent:
         elif self.relin.due(obs.time):
             pending, gain = self.relin.take()
             self.relinearizations += 1
+            if self._pending_b is not None:
+                self.feedforward.captured(self._pending_b)
             self._captured(ctl, install(self.law, pending, gain, obs.time))
         elif self._relinearize_due(obs):
+            self._pending_b = self._equilibrium(obs)
             self.relin.submit(self.law, self._geometry(obs, relinearize=True), self.active, self.reference.offset)
             self.last_capture = obs.time
         if not self.law.captured:
@@ -261,7 +272,7 @@ class BalanceComponent:
                 self.capture(ctl, obs)
         self.command = None
         if self.law.captured and self.enabled:
-            self._apply(self.law.command(obs))
+            self._apply(self.law.command(self._along_reference(obs)))
         else:
             self._hold_still()
             self._hold_targets()
@@ -279,6 +290,33 @@ class BalanceComponent:
         if tuple(self.estimation.contacts) != known and not self.law.captured:
             self._register(ctl)
         return regain
+
+    # -- the reference wrenches along c*(t) ---------------------------------------------------
+    def _external(self, ctl: Controller, obs: BalanceObservation) -> list[ExternalWrench]:
+        """The sensed surfaces outside the balanced set (an AddContact approach): their measured
+        wrenches, world, with their levers from the CoM."""
+        if self.config.reference_wrenches != "trajectory":
+            return []
+        com = ctl.real.com()
+        out: list[ExternalWrench] = []
+        for s in self._sensed:
+            if s not in obs.surfaces and ctl.measured_wrench(s) is not None:
+                f, t = self.world_wrench(ctl, s)
+                out.append((ctl.real.frame_pose(s)[1] - com, f, t))
+        return out
+
+    def _equilibrium(self, obs: BalanceObservation) -> np.ndarray:
+        """b of eq. (wrench_feedforward): the reference's acceleration and this tick's external wrenches."""
+        acceleration = self.reference.acceleration if self.config.reference_wrenches == "trajectory" else np.zeros(3)
+        return equilibrium_rhs(obs.mass, acceleration, self._external_now)
+
+    def _along_reference(self, obs: BalanceObservation) -> BalanceObservation:
+        """The observation the law is evaluated on: the wrenches less the reference wrenches' shift."""
+        if self.config.reference_wrenches != "trajectory":
+            return obs
+        R = obs.base_rotation
+        levers = np.array([R @ c.position - self.reference.offset for c in obs.contacts])
+        return self.feedforward.apply(obs, levers, self._equilibrium(obs))
 
     def _hold_still(self) -> None:
         for task in self.contact_tasks.values():

@@ -43,3 +43,7 @@ class CompliantBalanceConfig(StateConfig, CompliantLawConfig):
     relinearize_period: float | None = field(default=0.5, metadata=check(positive))
     moving_speed: float = field(default=0.002, metadata=check(non_negative))  # [m/s]
     relinearize_latency: float = field(default=0.05, metadata=check(positive))  # [s] a re-linearisation computed off the tick is installed this much later
+    # the balanced contacts' reference wrenches between captures (balance/wrench_feedforward.py):
+    # "trajectory" follows the equilibrium of the moving reference (its c̈*) and of the sensed
+    # contacts outside the balanced set (an AddContact approach); "capture": fixed at the capture
+    reference_wrenches: Literal["trajectory", "capture"] = "trajectory"

@@ -4,10 +4,13 @@ A motion state's ``com`` task (tasks/com.py) does not pull the CoM in the QP whi
 component runs: it hands its target to :class:`MovingReference`, which integrates the motion the
 task's PD would have asked of the CoM,
 
-    c̈* = k (c_target − c*) + d (ċ_target − ċ*) + c̈_target          (the task's a_des, eq. 5.7)
+    ṫ  = (c_target − t) / T,   T = 1/√k                             (the target, smoothed)
+    c̈* = k (t − c*) + d (ċ_target − ċ*) + c̈_target                   (the task's a_des, eq. 5.7)
 
 with the task's stiffness k [1/s²] and damping d [1/s], semi-implicit Euler at the control
-period. δ(t) = c*(t) − c*(0) is the reference's displacement since the component started.
+period. The first-order filter on a stepped target keeps c̈* continuous: the PD alone would
+step it by k·(c_target − c*) when a state starts (0.5 m/s² for a 5 cm shift at k = 10), which
+moves the CoP by ~c̈* h/g ≈ 4 cm at once, to the sole's edge; with the filter c̈* rises from 0. δ(t) = c*(t) − c*(0) is the reference's displacement since the component started.
 
 The law then linearises around the moving reference without being changed itself:
 :func:`relative_observation` expresses the observation in the frame that moves with δ,
@@ -30,7 +33,7 @@ import numpy as np
 
 from fsm_balance.balance.feedback import BalanceReference
 from fsm_balance.balance.observation import BalanceObservation
-from fsm_balance.mechanics import GRAVITY
+from fsm_balance.balance.wrench_feedforward import equilibrium_matrix
 
 
 class CoMTarget(Protocol):
@@ -52,6 +55,7 @@ class MovingReference:
         self.velocity = np.zeros(3)  # [m/s] ċ*
         self.acceleration = np.zeros(3)  # [m/s^2] c̈*
         self.sources: list[CoMTarget] = []
+        self.smoothed: np.ndarray | None = None  # [m] the followed target after the filter (None: not following)
 
     @property
     def offset(self) -> np.ndarray:
@@ -64,6 +68,7 @@ class MovingReference:
 
     def follow(self, task: CoMTarget) -> None:
         self.sources.append(task)
+        self.smoothed = self.position.copy()
 
     def release(self, task: CoMTarget) -> None:
         """The task's state ended: the reference stops where it is (velocity and acceleration to 0)."""
@@ -72,13 +77,19 @@ class MovingReference:
         if not self.sources:
             self.velocity = np.zeros(3)
             self.acceleration = np.zeros(3)
+            self.smoothed = None
 
     def step(self, dt: float) -> None:
         """Advance by ``dt`` [s] towards the current source's target."""
         if not self.sources:
             return
         t = self.sources[-1]
-        self.acceleration = (t.stiffness * (np.asarray(t.target, float) - self.position)
+        target = np.asarray(t.target, float)
+        if self.smoothed is None:
+            self.smoothed = self.position.copy()
+        if t.stiffness > 0.0:
+            self.smoothed = self.smoothed + (target - self.smoothed) * min(1.0, dt * np.sqrt(t.stiffness))
+        self.acceleration = (t.stiffness * (self.smoothed - self.position)
                              + t.damping * (np.asarray(t.target_velocity, float) - self.velocity)
                              + np.asarray(t.target_acceleration, float))
         self.velocity = self.velocity + self.acceleration * dt
@@ -120,23 +131,18 @@ def relative_reference(reference: BalanceReference, offset: np.ndarray, rotation
     return dataclasses.replace(reference, com=reference.com - offset, kinematics=kinematics)
 
 
-def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarray, mass: float,
-                      acceleration: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarray,
+                      b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """The reference wrenches of a re-linearisation: the current ones (``forces``, ``moments``
     (n, 3) [N], [N.m], on the robot, world axes, about each contact's origin) corrected, least
-    norm, to the equilibrium of the reference CoM moving with ``acceleration`` c̈* [m/s²]:
+    norm, to the equilibrium ``b`` of the reference CoM moving with c̈* and the external wrenches
+    (:func:`~fsm_balance.balance.wrench_feedforward.equilibrium_rhs`),
 
-        Σ f_i = m (c̈* − g),   Σ (l_i × f_i + τ_i) = 0       (l_i = ``levers``: CoM -> contact [m], world)
+        Σ f_i = m (c̈* − g) − Σ_e f_e,   Σ (l_i × f_i + τ_i) = −Σ_e (l_e × f_e + τ_e)   (l_i = ``levers``: CoM -> contact [m], world)
 
     — not the measured wrenches, which a push or the motion itself would bias."""
-    n = len(forces)
-    A = np.zeros((6, 6 * n))
-    for i, l in enumerate(levers):
-        A[0:3, 6 * i:6 * i + 3] = np.eye(3)
-        A[3:6, 6 * i:6 * i + 3] = np.array([[0.0, -l[2], l[1]], [l[2], 0.0, -l[0]], [-l[1], l[0], 0.0]])
-        A[3:6, 6 * i + 3:6 * i + 6] = np.eye(3)
+    A = equilibrium_matrix(levers)
     w = np.concatenate([np.concatenate([f, t]) for f, t in zip(forces, moments)])
-    b = np.concatenate([mass * (np.asarray(acceleration, float) - GRAVITY), np.zeros(3)])
-    w = w + A.T @ np.linalg.solve(A @ A.T, b - A @ w)
-    w = w.reshape(n, 6)
+    w = w + A.T @ np.linalg.solve(A @ A.T, np.asarray(b, float) - A @ w)
+    w = w.reshape(len(forces), 6)
     return w[:, :3], w[:, 3:]

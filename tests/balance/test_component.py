@@ -100,7 +100,7 @@ def test_a_reference_captured_on_the_real_geometry_is_stored_in_the_moving_frame
 
 
 def _write(tmp_path: Path, line: str) -> Path:
-    text = HAND_ON_TABLE.read_text().replace("\ncontacts:\n", f"\n{line}\ncontacts:\n", 1)
+    text = HAND_ON_TABLE.read_text().replace("\nbalance: {state: Compliant}\n", f"\n{line}\n", 1)  # the shipped key, replaced
     assert line in text
     path = tmp_path / "hand_on_table.yaml"
     path.write_text(text)
@@ -135,13 +135,14 @@ def test_the_balance_key_is_set_and_disabled_from_the_command_line() -> None:
 
 def test_balanced_wrenches_meet_the_equilibrium_of_the_moving_reference() -> None:
     from fsm_balance.balance.component_reference import balanced_wrenches
+    from fsm_balance.balance.wrench_feedforward import equilibrium_rhs
     from fsm_balance.mechanics import GRAVITY
 
     levers = np.array([[0.05, 0.1, -0.8], [0.05, -0.1, -0.8]])  # the CoM 5 cm ahead of the feet
     forces, moments = np.array([[0.0, 0.0, 300.0], [0.0, 0.0, 300.0]]), np.zeros((2, 3))  # balanced about the old CoM
     acc, m = np.array([0.1, 0.0, 0.0]), 61.0
-    f, t = balanced_wrenches(levers, forces, moments, m, acc)
+    f, t = balanced_wrenches(levers, forces, moments, equilibrium_rhs(m, acc))
     np.testing.assert_allclose(f.sum(axis=0), m * (acc - GRAVITY), atol=1e-9)
     np.testing.assert_allclose(sum(np.cross(levers[i], f[i]) + t[i] for i in range(2)), 0.0, atol=1e-9)
-    again = balanced_wrenches(levers, f, t, m, acc)  # already balanced: unchanged
+    again = balanced_wrenches(levers, f, t, equilibrium_rhs(m, acc))  # already balanced: unchanged
     np.testing.assert_allclose(np.hstack(again), np.hstack((f, t)), atol=1e-9)
