@@ -27,6 +27,12 @@ target moves (a guarded move, no admittance):
 5. The contact is registered with ``ctl.add_contact`` (the QP holds it from then on;
    CompliantBalance picks it up, re-captures its reference and recomputes its gain). Output ``OK``.
 
+**A known external wrench**: with the persistent balance running (``ctl.balance``), the surface is
+registered with it at the start (``add_external``, mc_rtc's stabilizer external wrenches): until
+the contact is balanced, its measured wrench less the free-air reading taken then shifts the
+balanced contacts' reference wrenches (``fsm_balance/balance/wrench_feedforward.py``), so the
+table's push on the hand is not a disturbance the feet fight. Removed at the teardown.
+
 **Measuring as it touches**: through the approach and stop phases the normal force is recorded
 against the surface's penetration along the env normal (observed robot, ``ctl.real``); at the
 handoff :func:`~fsm_balance.compliance.estimator_approach.first_estimate_from_approach` fits the
@@ -60,6 +66,7 @@ YAML::
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -143,6 +150,7 @@ class AddContact(ForceGuardedContact, State):
         self.phase = "approach"
         self.reason = ""
         self.task = None
+        self.external: Any = None  # the persistent balance told of this touch (its external wrench)
         if self.spec.key in ctl.contacts:
             self.phase = "done"
             self.reason = "already in contact"
@@ -161,6 +169,14 @@ class AddContact(ForceGuardedContact, State):
         self.task.set_offset(t0, self.rotation)
         ctl.fsm_event("add_contact_start", {"state": self.name, "surface": cfg.surface, "env_surface": cfg.env_surface,
                                             "gap": float(t0[2])})
+        balance = getattr(ctl, "balance", None)
+        if balance is not None and balance.running:  # the touch is a known external wrench until it is balanced
+            balance.add_external(ctl, cfg.surface)
+            self.external = balance
+
+    def teardown(self, ctl: Ctl) -> None:
+        if self.external is not None:
+            self.external.remove_external(self.config.surface)
 
     def normal_force(self, ctl: Ctl) -> float | None:
         """Measured normal force [N] on the surface (environment on robot, > 0 pushing)."""

@@ -87,8 +87,7 @@ class BalanceComponent:
         self.feedforward = WrenchFeedforward()  # the reference wrenches along c*(t) (wrench_feedforward.py)
         self._pending_b: np.ndarray | None = None  # the equilibrium a re-linearisation in the worker balances
         self.running = False
-        sensed = {fs.surface for fs in ctl.module.config.force_sensors.values()}
-        self._sensed = tuple(s for s in ctl.module.surfaces if s in sensed)
+        self.externals: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # surface -> its free-air wrench (tare), world
         self._external_now: list[ExternalWrench] = []
 
     # -- lifecycle -------------------------------------------------------------------------------
@@ -292,17 +291,27 @@ class BalanceComponent:
         return regain
 
     # -- the reference wrenches along c*(t) ---------------------------------------------------
+    def add_external(self, ctl: Controller, surface: str) -> None:
+        """A state is about to make ``surface`` touch (AddContact, mc_rtc's stabilizer external
+        wrenches): until it is balanced, its measured wrench less the reading taken now (the
+        free-air reading: the weight of what lies beyond the sensor) is a known external wrench."""
+        if ctl.measured_wrench(surface) is not None:
+            self.externals[surface] = self.world_wrench(ctl, surface)
+
+    def remove_external(self, surface: str) -> None:
+        self.externals.pop(surface, None)
+
     def _external(self, ctl: Controller, obs: BalanceObservation) -> list[ExternalWrench]:
-        """The sensed surfaces outside the balanced set (an AddContact approach): their measured
-        wrenches, world, with their levers from the CoM."""
-        if self.config.reference_wrenches != "trajectory":
+        """The registered external surfaces not balanced yet: their tared measured wrenches, world,
+        with their levers from the CoM."""
+        if self.config.reference_wrenches != "trajectory" or not self.externals:
             return []
         com = ctl.real.com()
         out: list[ExternalWrench] = []
-        for s in self._sensed:
-            if s not in obs.surfaces and ctl.measured_wrench(s) is not None:
+        for s, (f0, t0) in self.externals.items():
+            if s not in obs.surfaces:
                 f, t = self.world_wrench(ctl, s)
-                out.append((ctl.real.frame_pose(s)[1] - com, f, t))
+                out.append((ctl.real.frame_pose(s)[1] - com, f - f0, t - t0))
         return out
 
     def _equilibrium(self, obs: BalanceObservation) -> np.ndarray:
@@ -368,24 +377,47 @@ class BalanceComponent:
             register_estimation(self, ctl, self.law, self.estimation)
 
 
+def fsm_states(ctl: Controller) -> set[str]:
+    """Every state definition the FSM can enter: the init and transition ends, and, recursively,
+    the states a Parallel runs (``states``) and a Meta's own ``init`` and ``transitions``."""
+    library = ctl.scenario.library
+    todo = [ctl.scenario.init] + [n for t in ctl.scenario.transitions for n in (t.source, t.target)]
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if not isinstance(name, str) or name in seen or name not in library:
+            continue
+        seen.add(name)
+        cfg = library.definition(name).config
+        todo.extend(getattr(cfg, "states", None) or ())
+        todo.append(getattr(cfg, "init", None))
+        for row in getattr(cfg, "transitions", None) or ():
+            todo.extend(row[0:3:2] if isinstance(row, (list, tuple)) else ())
+    return seen
+
+
 def replaced(ctl: Controller) -> str | None:
     """A state of the FSM whose type is a balance of its own (``replaces_balance``, e.g. the rigid
     baseline ``RigidStabilizer`` put under ``Balance`` by ``--set``), or None."""
     library = ctl.scenario.library
-    names = {ctl.scenario.init} | {n for t in ctl.scenario.transitions for n in (t.source, t.target)}
-    return next((n for n in sorted(names) if getattr(library.definition(n).cls, "replaces_balance", False)), None)
+    return next((n for n in sorted(fsm_states(ctl)) if getattr(library.definition(n).cls, "replaces_balance", False)), None)
 
 
 def from_scenario(ctl: Controller) -> BalanceComponent | None:
     """The component the scenario's ``balance:`` key asks for (started), or None: no key,
-    ``enabled: false``, or an FSM that runs a balance of its own (:func:`replaced`: the
-    comparison baselines run as they would alone). The key was checked at load time."""
+    ``enabled: false``, an FSM that runs a balance of its own (:func:`replaced`), or an FSM none
+    of whose states derives from the named definition (``--set states.Balance.base=Stand``):
+    the comparison baselines run as they would alone. The key was checked at load time."""
     key = ctl.config.balance
     if key is None or not key.enabled or key.state is None:
         return None
     other = replaced(ctl)
     if other is not None:
         log.info("balance component off: state '%s' runs a balance of its own", other)
+        return None
+    states = fsm_states(ctl)
+    if not any(key.state in ctl.scenario.library.definition(n).chain for n in states):
+        log.info("balance component off: no state of the FSM derives from '%s' (e.g. HalfSitting alone)", key.state)
         return None
     component = BalanceComponent("balance", ctl.scenario.library.definition(key.state).config, ctl)
     component.start(ctl)

@@ -53,9 +53,12 @@ def test_reference_follows_the_task_with_its_pd_and_stops_when_released() -> Non
     task = Target(np.array([0.05, 0.0, 0.8]))
     ref.follow(task)
     dt = 0.005
-    for _ in range(200):  # 1 s at the task's critically damped 2 rad/s
+    ref.step(dt)
+    assert abs(ref.acceleration[0]) < 0.05 * 4.0 * 0.05  # the smoothed target: c̈* starts near 0, not at k·Δ
+    for _ in range(199):  # 1 s at the task's critically damped 2 rad/s, its target through a 1/ω filter
         ref.step(dt)
-    expected = 0.05 * (1.0 - (1.0 + 2.0) * np.exp(-2.0))  # x(t) = x_f (1 − (1 + ω t) e^{−ω t})
+    # a triple pole at −ω: x(t) = x_f (1 − (1 + ω t + (ω t)²/2) e^{−ω t})
+    expected = 0.05 * (1.0 - (1.0 + 2.0 + 2.0) * np.exp(-2.0))
     assert ref.offset[0] == pytest.approx(expected, abs=1e-3)
     assert ref.velocity[0] > 0.0 and ref.moving
     ref.release(task)
@@ -146,3 +149,17 @@ def test_balanced_wrenches_meet_the_equilibrium_of_the_moving_reference() -> Non
     np.testing.assert_allclose(sum(np.cross(levers[i], f[i]) + t[i] for i in range(2)), 0.0, atol=1e-9)
     again = balanced_wrenches(levers, f, t, equilibrium_rhs(m, acc))  # already balanced: unchanged
     np.testing.assert_allclose(np.hstack(again), np.hstack((f, t)), atol=1e-9)
+
+
+@pytest.mark.parametrize(("config", "overrides", "on"), [
+    ("contact_sequence", [], True),  # the balance state runs inside a Parallel: found
+    ("compliant_standing", [], True),
+    ("compliant_standing", ["states.Balance.base=Stand"], False),  # HalfSitting alone: nothing derives from Compliant
+    ("hand_on_table", ["states.Balance.base=Rigid"], False),  # a balance of its own
+    ("hand_on_table", ["balance.enabled=false"], False),
+])
+def test_the_component_runs_when_the_fsm_uses_its_state(config: str, overrides: list[str], on: bool) -> None:
+    from fsm_balance.control.controller import Controller
+
+    ctl = Controller(load_scenario(ROOT / f"configs/{config}.yaml", overrides))
+    assert (ctl.balance is not None) is on
