@@ -295,7 +295,7 @@ class BalanceComponent:
         """A state is about to make ``surface`` touch (AddContact, mc_rtc's stabilizer external
         wrenches): until it is balanced, its measured wrench less the reading taken now (the
         free-air reading: the weight of what lies beyond the sensor) is a known external wrench."""
-        if ctl.measured_wrench(surface) is not None:
+        if self.config.external_wrenches and ctl.measured_wrench(surface) is not None:
             self.externals[surface] = self.world_wrench(ctl, surface)
 
     def remove_external(self, surface: str) -> None:

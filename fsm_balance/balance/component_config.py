@@ -47,3 +47,7 @@ class CompliantBalanceConfig(StateConfig, CompliantLawConfig):
     # "trajectory" follows the equilibrium of the moving reference (its c̈*) and of the sensed
     # contacts outside the balanced set (an AddContact approach); "capture": fixed at the capture
     reference_wrenches: Literal["trajectory", "capture"] = "trajectory"
+    # an AddContact touch as a known external wrench until it is balanced (with "trajectory"). Off by
+    # default: on hand_on_table the feet then unload as the palm loads, the palm is captured at
+    # 123 N instead of 104 N, its CoP creeps to the palm's edge within 25 s and the robot falls at 46 s
+    external_wrenches: bool = False
