@@ -44,13 +44,16 @@ states:
   Stand:
     base: HalfSitting
     completion: {timeout: 1.0}
-  # CoM 5 cm forward first, slowly: the open-loop robot on its pads rocks at ~1.2 Hz with little
-  # damping, and a step in CoM acceleration excites it. Torso and pelvis stay upright (the QP
-  # would otherwise reach with the waist, the cheapest joints for the posture task).
+  # CoM 5 cm forward first. The com task is handed to the persistent balance (its moving
+  # reference, the target smoothed so the reference's acceleration does not step). Without the
+  # balance (--set balance.enabled=false) the robot on its pads rocks at ~1.2 Hz with little damping
+  # under this motion (stiffness 2 was the open-loop setting). Measured with the balance (JVRC-1):
+  # real CoM within 6.0 / 3.6 / 4.2 mm of the reference in Shift / Lift / Reach. Torso and pelvis
+  # stay upright (the QP would otherwise reach with the waist, the cheapest joints for the posture task).
   Shift:
     base: MetaTasks
     tasks:
-      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 2.0, completion: {eval: 0.003}}
+      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 3.0, completion: {eval: 0.003}}
       torso: {type: orientation, body: WAIST_R_S, weight: 1000.0, stiffness: 20.0}
       pelvis: {type: orientation, body: PELVIS_S, weight: 1000.0, stiffness: 20.0}
   Hold:                         # the shifted CoM and the upright torso, held while the hand moves
@@ -124,6 +127,10 @@ transitions:                    # StepByStep type (the default): --set StepBySte
   - [Touch, OK, Balance]
 robots:
   talos:                        # PAL Talos (example-robot-data): its body names, its reach, heavier push
+    # The persistent balance stays off on Talos here (the CompliantBalance state runs from Balance on,
+    # as before): with it on, the -130 N push peaks at 20.0-20.4 mm against 20 mm before (and the
+    # external-wrench option peaks at 16 mm but the palm's CoP creeps to its edge by 60 s). Open, issue 9.
+    balance: {enabled: false}
     environment:
       objects:                  # top 0.85 m: palm at (0.40, -0.30) with the fingers 0.5 rad outwards,
         Table: {position: [0.40, -0.30, 0.425]}   # every arm joint >= 28 % of its range from its limits
