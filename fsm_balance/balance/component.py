@@ -47,6 +47,7 @@ from fsm_balance.balance.estimation import BalanceEstimation, approach_key, surf
 from fsm_balance.balance.estimation_telemetry import register_estimation, summarize
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.balance.predicted_wrench import PredictedWrenchLimits
+from fsm_balance.balance.wrench_feedforward import ExternalWrench, WrenchFeedforward, equilibrium_rhs
 from fsm_balance.errors import ConfigError
 from fsm_balance.solver.task import Task
 
@@ -83,7 +84,11 @@ class BalanceComponent:
         self.tick_gain_ms: list[float] = []  # [ms] the gains computed inside the tick (first capture, contact changes)
         self.relinearizations = 0
         self.relin = Relinearization(config.relinearize_latency)
+        self.feedforward = WrenchFeedforward()  # the reference wrenches along c*(t) (wrench_feedforward.py)
+        self._pending_b: np.ndarray | None = None  # the equilibrium a re-linearisation in the worker balances
         self.running = False
+        self.externals: dict[str, tuple[np.ndarray, np.ndarray]] = {}  # surface -> its free-air wrench (tare), world
+        self._external_now: list[ExternalWrench] = []
 
     # -- lifecycle -------------------------------------------------------------------------------
     def start(self, ctl: Controller) -> None:
@@ -194,7 +199,7 @@ class BalanceComponent:
             surfaces = self.active
             forces, moments = balanced_wrenches(np.array([R @ geometry.contact(s).position for s in surfaces]),
                                                 np.array([ref[s][0] for s in surfaces]), np.array([ref[s][1] for s in surfaces]),
-                                                geometry.mass, self.reference.acceleration)
+                                                self._equilibrium(obs))
             contacts = tuple(dataclasses.replace(geometry.contact(s), force=f, moment=t) for s, f, t in zip(surfaces, forces, moments))
             geometry = dataclasses.replace(geometry, contacts=contacts, plan_com=self.law.targets.com,
                                            plan_base_rotation=self.law.targets.base_rotation)
@@ -206,6 +211,7 @@ class BalanceComponent:
         self.relin.cancel()
         gain = self.law.capture(self._geometry(obs, relinearize=False), self.active)
         self.tick_gain_ms.append(gain.ms)
+        self.feedforward.captured(self._equilibrium(obs))
         feedback = self.law.feedback
         self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, self.reference.offset, obs.base_rotation))
         self.last_capture = obs.time
@@ -243,6 +249,7 @@ class BalanceComponent:
         if ctl.control_mode == "torque":
             self._feed_measured_wrenches(ctl)
         obs = self.observation = self.observe(ctl)
+        self._external_now = self._external(ctl, obs)
         regain = self._estimate(ctl, obs)
         if changed and self.law.captured:
             self.capture(ctl, obs)
@@ -251,8 +258,11 @@ class BalanceComponent:
         elif self.relin.due(obs.time):
             pending, gain = self.relin.take()
             self.relinearizations += 1
+            if self._pending_b is not None:
+                self.feedforward.captured(self._pending_b)
             self._captured(ctl, install(self.law, pending, gain, obs.time))
         elif self._relinearize_due(obs):
+            self._pending_b = self._equilibrium(obs)
             self.relin.submit(self.law, self._geometry(obs, relinearize=True), self.active, self.reference.offset)
             self.last_capture = obs.time
         if not self.law.captured:
@@ -261,7 +271,7 @@ class BalanceComponent:
                 self.capture(ctl, obs)
         self.command = None
         if self.law.captured and self.enabled:
-            self._apply(self.law.command(obs))
+            self._apply(self.law.command(self._along_reference(obs)))
         else:
             self._hold_still()
             self._hold_targets()
@@ -279,6 +289,43 @@ class BalanceComponent:
         if tuple(self.estimation.contacts) != known and not self.law.captured:
             self._register(ctl)
         return regain
+
+    # -- the reference wrenches along c*(t) ---------------------------------------------------
+    def add_external(self, ctl: Controller, surface: str) -> None:
+        """A state is about to make ``surface`` touch (AddContact, mc_rtc's stabilizer external
+        wrenches): until it is balanced, its measured wrench less the reading taken now (the
+        free-air reading: the weight of what lies beyond the sensor) is a known external wrench."""
+        if self.config.external_wrenches and ctl.measured_wrench(surface) is not None:
+            self.externals[surface] = self.world_wrench(ctl, surface)
+
+    def remove_external(self, surface: str) -> None:
+        self.externals.pop(surface, None)
+
+    def _external(self, ctl: Controller, obs: BalanceObservation) -> list[ExternalWrench]:
+        """The registered external surfaces not balanced yet: their tared measured wrenches, world,
+        with their levers from the CoM."""
+        if self.config.reference_wrenches != "trajectory" or not self.externals:
+            return []
+        com = ctl.real.com()
+        out: list[ExternalWrench] = []
+        for s, (f0, t0) in self.externals.items():
+            if s not in obs.surfaces:
+                f, t = self.world_wrench(ctl, s)
+                out.append((ctl.real.frame_pose(s)[1] - com, f - f0, t - t0))
+        return out
+
+    def _equilibrium(self, obs: BalanceObservation) -> np.ndarray:
+        """b of eq. (wrench_feedforward): the reference's acceleration and this tick's external wrenches."""
+        acceleration = self.reference.acceleration if self.config.reference_wrenches == "trajectory" else np.zeros(3)
+        return equilibrium_rhs(obs.mass, acceleration, self._external_now)
+
+    def _along_reference(self, obs: BalanceObservation) -> BalanceObservation:
+        """The observation the law is evaluated on: the wrenches less the reference wrenches' shift."""
+        if self.config.reference_wrenches != "trajectory":
+            return obs
+        R = obs.base_rotation
+        levers = np.array([R @ c.position - self.reference.offset for c in obs.contacts])
+        return self.feedforward.apply(obs, levers, self._equilibrium(obs))
 
     def _hold_still(self) -> None:
         for task in self.contact_tasks.values():
@@ -330,24 +377,47 @@ class BalanceComponent:
             register_estimation(self, ctl, self.law, self.estimation)
 
 
+def fsm_states(ctl: Controller) -> set[str]:
+    """Every state definition the FSM can enter: the init and transition ends, and, recursively,
+    the states a Parallel runs (``states``) and a Meta's own ``init`` and ``transitions``."""
+    library = ctl.scenario.library
+    todo = [ctl.scenario.init] + [n for t in ctl.scenario.transitions for n in (t.source, t.target)]
+    seen: set[str] = set()
+    while todo:
+        name = todo.pop()
+        if not isinstance(name, str) or name in seen or name not in library:
+            continue
+        seen.add(name)
+        cfg = library.definition(name).config
+        todo.extend(getattr(cfg, "states", None) or ())
+        todo.append(getattr(cfg, "init", None))
+        for row in getattr(cfg, "transitions", None) or ():
+            todo.extend(row[0:3:2] if isinstance(row, (list, tuple)) else ())
+    return seen
+
+
 def replaced(ctl: Controller) -> str | None:
     """A state of the FSM whose type is a balance of its own (``replaces_balance``, e.g. the rigid
     baseline ``RigidStabilizer`` put under ``Balance`` by ``--set``), or None."""
     library = ctl.scenario.library
-    names = {ctl.scenario.init} | {n for t in ctl.scenario.transitions for n in (t.source, t.target)}
-    return next((n for n in sorted(names) if getattr(library.definition(n).cls, "replaces_balance", False)), None)
+    return next((n for n in sorted(fsm_states(ctl)) if getattr(library.definition(n).cls, "replaces_balance", False)), None)
 
 
 def from_scenario(ctl: Controller) -> BalanceComponent | None:
     """The component the scenario's ``balance:`` key asks for (started), or None: no key,
-    ``enabled: false``, or an FSM that runs a balance of its own (:func:`replaced`: the
-    comparison baselines run as they would alone). The key was checked at load time."""
+    ``enabled: false``, an FSM that runs a balance of its own (:func:`replaced`), or an FSM none
+    of whose states derives from the named definition (``--set states.Balance.base=Stand``):
+    the comparison baselines run as they would alone. The key was checked at load time."""
     key = ctl.config.balance
     if key is None or not key.enabled or key.state is None:
         return None
     other = replaced(ctl)
     if other is not None:
         log.info("balance component off: state '%s' runs a balance of its own", other)
+        return None
+    states = fsm_states(ctl)
+    if not any(key.state in ctl.scenario.library.definition(n).chain for n in states):
+        log.info("balance component off: no state of the FSM derives from '%s' (e.g. HalfSitting alone)", key.state)
         return None
     component = BalanceComponent("balance", ctl.scenario.library.definition(key.state).config, ctl)
     component.start(ctl)

@@ -43,3 +43,11 @@ class CompliantBalanceConfig(StateConfig, CompliantLawConfig):
     relinearize_period: float | None = field(default=0.5, metadata=check(positive))
     moving_speed: float = field(default=0.002, metadata=check(non_negative))  # [m/s]
     relinearize_latency: float = field(default=0.05, metadata=check(positive))  # [s] a re-linearisation computed off the tick is installed this much later
+    # the balanced contacts' reference wrenches between captures (balance/wrench_feedforward.py):
+    # "trajectory" follows the equilibrium of the moving reference (its c̈*) and of the sensed
+    # contacts outside the balanced set (an AddContact approach); "capture": fixed at the capture
+    reference_wrenches: Literal["trajectory", "capture"] = "trajectory"
+    # an AddContact touch as a known external wrench until it is balanced (with "trajectory"). Off by
+    # default: on hand_on_table the feet then unload as the palm loads, the palm is captured at
+    # 123 N instead of 104 N, its CoP creeps to the palm's edge within 25 s and the robot falls at 46 s
+    external_wrenches: bool = False
