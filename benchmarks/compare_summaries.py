@@ -26,8 +26,8 @@ def differences(before: dict[str, Any], after: dict[str, Any]) -> list[str]:
     b, a = before.get("com_error_max"), after.get("com_error_max")
     if b is not None and a is not None and abs(b - a) > TOLERANCE:
         out.append(f"com_error_max: {b * 1e3:.3f} -> {a * 1e3:.3f} mm")
-    bp = [p.get("peak") for p in before.get("push_recovery", [])]
-    ap = [p.get("peak") for p in after.get("push_recovery", [])]
+    bp = [p.get("com_error_peak") for p in before.get("push_recovery", [])]
+    ap = [p.get("com_error_peak") for p in after.get("push_recovery", [])]
     if len(bp) != len(ap) or any(x is not None and y is not None and abs(x - y) > TOLERANCE for x, y in zip(bp, ap)):
         out.append(f"push peaks: {bp} -> {ap}")
     return out

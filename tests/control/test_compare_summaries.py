@@ -1,0 +1,37 @@
+"""benchmarks/compare_summaries.py, the behaviour-unchanged check: it flags a moved push peak, a
+moved CoM peak and a different ending, and nothing for identical summaries."""
+
+from __future__ import annotations
+
+import importlib.util
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _module() -> Any:
+    spec = importlib.util.spec_from_file_location("compare_summaries", ROOT / "benchmarks/compare_summaries.py")
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    return mod
+
+
+SUMMARY = {"fell": False, "states_visited": ["Stand", "Balance"], "final_state": "Balance", "com_error_max": 0.0500,
+           "push_recovery": [{"time": 3.0, "com_error_peak": 0.0400}, {"time": 6.0, "com_error_peak": 0.0200}]}
+
+
+def test_identical_summaries_are_the_same() -> None:
+    assert _module().differences(SUMMARY, dict(SUMMARY)) == []
+
+
+def test_a_moved_push_peak_is_flagged() -> None:
+    moved = {**SUMMARY, "push_recovery": [{"time": 3.0, "com_error_peak": 0.0400}, {"time": 6.0, "com_error_peak": 0.0205}]}
+    out = _module().differences(SUMMARY, moved)
+    assert len(out) == 1 and out[0].startswith("push peaks")
+
+
+def test_a_moved_com_peak_and_a_fall_are_flagged() -> None:
+    out = _module().differences(SUMMARY, {**SUMMARY, "fell": True, "com_error_max": 0.0510})
+    assert any(o.startswith("fell") for o in out) and any(o.startswith("com_error_max") for o in out)
