@@ -18,6 +18,11 @@ simulation:
   # palm resting on a pad touches it on one vertex and chatters off it every few ms when dragged;
   # 10 ms lets the palm sit flat (four contact points, ~0.3 mm penetration at 100 N).
   contact_timeconst: 0.01
+  # MuJoCo's soft contacts creep well inside the friction cone: standing still, the palm walked
+  # 26 mm in 15 s and the soles turned 2 degrees in 30 s, until the palm tipped onto its edge and the
+  # robot fell at ~126 s. The noslip post-processing stops it (the robot then stands still to the
+  # tenth of a mm; benchmarks/README.md, "The balance under every state").
+  noslip_iterations: 10
 environment:
   floor:                        # table 5.3, "Real": one pad under each foot
     type: pads
@@ -131,6 +136,8 @@ robots:
     # as before): with it on, the -130 N push peaks at 20.0-20.4 mm against 20 mm before (and the
     # external-wrench option peaks at 16 mm but the palm's CoP creeps to its edge by 60 s). Open, issue 9.
     balance: {enabled: false}
+    simulation:                 # MuJoCo's soft-contact creep kept: with noslip the palm sticks through
+      noslip_iterations: 0      # the -130 N push and lifts off the table (the balance state alone; open)
     environment:
       objects:                  # top 0.85 m: palm at (0.40, -0.30) with the fingers 0.5 rad outwards,
         Table: {position: [0.40, -0.30, 0.425]}   # every arm joint >= 28 % of its range from its limits

@@ -55,6 +55,10 @@ class SimulationConfig:
     visual_meshes: bool = False  # add the URDF visual meshes as display-only geoms (converted .dae -> .stl, cached)
     # [s] MuJoCo solref time constant of robot–environment contacts; None: 2 * timestep (stiff)
     contact_timeconst: float | None = field(default=None, metadata=check(_positive_or_none))
+    # MuJoCo's noslip post-processing iterations (mjOption.noslip_iterations): 0 leaves its soft
+    # contacts' creep, a slow slip well inside the friction cone (a palm on a padded table walked
+    # 26 mm in 15 s at a friction ratio of 0.02-0.05, the soles turned 2 degrees in 30 s)
+    noslip_iterations: int = field(default=0, metadata=check(non_negative))
 
     def __check__(self) -> list[tuple[str, str]]:
         if self.contact_timeconst is not None and self.contact_timeconst < 2.0 * self.timestep:

@@ -262,6 +262,7 @@ def _robot_spec(module: RobotModule, sim: SimulationConfig) -> tuple[mujoco.MjSp
         raise RobotModuleError(f"robot '{module.name}': MuJoCo cannot load the URDF: {exc}") from None
     spec.option.timestep = sim.timestep
     spec.option.integrator = _INTEGRATORS[sim.integrator]
+    spec.option.noslip_iterations = sim.noslip_iterations  # 0: MuJoCo's default (soft contacts creep)
     spec.option.disableflags |= mujoco.mjtDisableBit.mjDSBL_AUTORESET  # keep diverged data: we report it
     root = spec.body(root_link)
     root.add_freejoint(name=FREEJOINT_NAME)

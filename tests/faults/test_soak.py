@@ -1,10 +1,8 @@
 """The CI soak (issue 14 §5): benchmarks/soak.py on hand_on_table and contact_sequence, both cores,
 shortened from the brief's 5 simulated minutes to 2.5 (CI's 15-minute budget; benchmarks/soak.py
-runs the hour). 2.5 minutes is past hand_on_table's known fall at ~126 s of simulated time (with
-the persistent balance: the palm's CoP creeps to its edge while standing still, ~100 s, and the
-hand lifts; before it, the palm's normal force decayed and it fell at 120.04 s: issue #9), which its test
-records as a strict expected failure, so the soak turns red the day that fall is fixed and the
-test must be made a plain one."""
+runs the hour). 2.5 minutes is past hand_on_table's former fall at 120-126 s of simulated time
+(MuJoCo's soft-contact creep walked the palm to its edge while standing still; the scenario now
+sets ``simulation.noslip_iterations``: issue #9)."""
 
 from __future__ import annotations
 
@@ -43,6 +41,5 @@ def test_contact_sequence_soak(soak: dict[str, dict[str, Any]]) -> None:
 
 
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True, reason="hand_on_table falls at ~126 s standing still (the palm's CoP creeps to its edge, the hand lifts; issue #9)")
 def test_hand_on_table_soak(soak: dict[str, dict[str, Any]]) -> None:
     _stands(soak["hand_on_table"])
