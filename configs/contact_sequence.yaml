@@ -12,6 +12,7 @@ simulation:
   timestep: 0.001
   control_mode: position
   contact_timeconst: 0.01       # [s] soft enough for palms to sit flat (see hand_on_table.yaml)
+  noslip_iterations: 10         # no soft-contact creep (see hand_on_table.yaml): registered palms hold
 environment:
   floor: {type: pads, linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0}
   objects:                      # padded rails (armrests) 2 cm under the hanging palms, long enough in x

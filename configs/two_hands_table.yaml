@@ -12,6 +12,7 @@ simulation:
   timestep: 0.001
   control_mode: position
   contact_timeconst: 0.01       # [s] palms sit flat on their pads (see hand_on_table.yaml)
+  noslip_iterations: 10         # no soft-contact creep (see hand_on_table.yaml): registered palms hold
 environment:
   # Feet: table 5.3's pads. Table 4.2's feet (RF 3e4/4000/400/60, LF 2.5e4/3000/350/60) tilt by
   # ~0.4 N.m/mrad for a 62 kg robot whose CoM is 0.85 m high (gravity's 0.52 N.m/mrad): JVRC-1
