@@ -10,6 +10,7 @@ import sys
 import threading
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -108,3 +109,20 @@ def panel_run(tmp_path: Path) -> Iterator[Any]:
         if run.proc.poll() is None:
             run.proc.kill()
             run.proc.wait(10)
+
+
+@contextmanager
+def in_process_panel(ctl: Any) -> Iterator[tuple[Any, Any]]:
+    """The panel on ``ctl`` in this process (free port) with one websocket client: (panel, client)."""
+    from ws_client import ViserWsClient
+
+    from fsm_balance.gui.panel import Panel
+
+    panel = Panel(ctl, port=0)
+    panel.start()
+    client = ViserWsClient(f"ws://127.0.0.1:{panel.port}")
+    try:
+        yield panel, client
+    finally:
+        client.close()
+        panel.stop()

@@ -11,6 +11,7 @@ from typing import Any
 
 import pytest
 
+from conftest import in_process_panel
 from ws_client import ViserWsClient
 
 SCENARIO = """\
@@ -36,19 +37,12 @@ transitions:
 def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, Any, ViserWsClient]]:
     from fsm_balance.config.loader import load_scenario
     from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel
 
     path = Path(tmp_path_factory.mktemp("messages")) / "hello.yaml"
     path.write_text(SCENARIO)
     ctl = Controller(load_scenario(path, []))
-    panel = Panel(ctl, port=0)
-    panel.start()
-    client = ViserWsClient(f"ws://127.0.0.1:{panel.port}")
-    try:
+    with in_process_panel(ctl) as (panel, client):
         yield ctl, panel, client
-    finally:
-        client.close()
-        panel.stop()
 
 
 def _messages(client: ViserWsClient) -> str:

@@ -9,7 +9,7 @@ from typing import Any
 import numpy as np
 import pytest
 
-from conftest import SCENARIO
+from conftest import SCENARIO, in_process_panel
 from ws_client import ViserWsClient
 
 
@@ -17,19 +17,12 @@ from ws_client import ViserWsClient
 def live() -> Iterator[tuple[Any, Any, ViserWsClient]]:
     from fsm_balance.config.loader import load_scenario
     from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel
 
     ctl = Controller(load_scenario(SCENARIO, []))
     for _ in range(5):
         ctl.tick()
-    panel = Panel(ctl, port=0)
-    panel.start()
-    client = ViserWsClient(f"ws://127.0.0.1:{panel.port}")
-    try:
+    with in_process_panel(ctl) as (panel, client):
         yield ctl, panel, client
-    finally:
-        client.close()
-        panel.stop()
 
 
 def _drain(ctl: Any, client: ViserWsClient, kind: str, timeout: float = 10.0) -> None:
