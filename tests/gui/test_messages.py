@@ -10,7 +10,6 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-
 from conftest import in_process_panel
 from ws_client import ViserWsClient
 

@@ -8,7 +8,6 @@ from typing import Any
 
 import numpy as np
 import pytest
-
 from conftest import SCENARIO, in_process_panel
 from ws_client import ViserWsClient
 
@@ -146,7 +145,15 @@ class _Component:
         self.clicks = 0
 
     def elements(self) -> tuple[Any, ...]:
-        from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput, Plot
+        from fsm_balance.telemetry import (
+            ArrayInput,
+            Arrow,
+            Button,
+            Checkbox,
+            Label,
+            NumberInput,
+            Plot,
+        )
 
         return (Label("status", lambda: f"clicked {self.clicks} times"),
                 Checkbox("On", lambda: self.enabled, lambda v: setattr(self, "enabled", v)),
