@@ -33,7 +33,7 @@ import numpy as np
 
 from fsm_balance.balance.feedback import BalanceReference
 from fsm_balance.balance.observation import BalanceObservation
-from fsm_balance.balance.wrench_feedforward import equilibrium_matrix
+from fsm_balance.balance.wrench_feedforward import equilibrium_matrix, least_norm_change
 
 
 class CoMTarget(Protocol):
@@ -141,8 +141,6 @@ def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarra
         Σ f_i = m (c̈* − g) − Σ_e f_e,   Σ (l_i × f_i + τ_i) = −Σ_e (l_e × f_e + τ_e)   (l_i = ``levers``: CoM -> contact [m], world)
 
     — not the measured wrenches, which a push or the motion itself would bias."""
-    A = equilibrium_matrix(levers)
-    w = np.concatenate([np.concatenate([f, t]) for f, t in zip(forces, moments)])
-    w = w + A.T @ np.linalg.solve(A @ A.T, np.asarray(b, float) - A @ w)
-    w = w.reshape(len(forces), 6)
+    w = np.hstack([forces, moments])  # (n, 6)
+    w = w + least_norm_change(levers, np.asarray(b, float) - equilibrium_matrix(levers) @ w.ravel())
     return w[:, :3], w[:, 3:]

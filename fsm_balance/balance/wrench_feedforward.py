@@ -57,11 +57,16 @@ def equilibrium_rhs(mass: float, acceleration: np.ndarray, external: Sequence[Ex
     return b
 
 
+def least_norm_change(levers: np.ndarray, residual: np.ndarray) -> np.ndarray:
+    """(n, 6) A⁺ r: the least-norm change of n contact wrenches (force, moment) that changes their
+    net force and moment about the CoM by ``residual`` r (6,)."""
+    A = equilibrium_matrix(levers)
+    return (A.T @ np.linalg.solve(A @ A.T, np.asarray(residual, float))).reshape(len(levers), 6)
+
+
 def wrench_shift(levers: np.ndarray, b: np.ndarray, b_capture: np.ndarray) -> np.ndarray:
     """(n, 6) A⁺ (b − b_capture): the least-norm change of the reference wrenches (force, moment)."""
-    A = equilibrium_matrix(levers)
-    w = A.T @ np.linalg.solve(A @ A.T, np.asarray(b, float) - np.asarray(b_capture, float))
-    return w.reshape(len(levers), 6)
+    return least_norm_change(levers, np.asarray(b, float) - np.asarray(b_capture, float))
 
 
 def shifted_observation(obs: BalanceObservation, shift: np.ndarray) -> BalanceObservation:
@@ -84,8 +89,8 @@ class WrenchFeedforward:
 
     def apply(self, obs: BalanceObservation, levers: np.ndarray, b: np.ndarray) -> BalanceObservation:
         """``obs`` as the law must see it now (``levers`` of ``obs.contacts`` in order, world)."""
-        if self.b_capture is None or len(levers) == 0:
-            self.shift = np.zeros((len(levers), 6))
+        if self.b_capture is None or len(levers) == 0 or np.array_equal(b, self.b_capture):
+            self.shift = np.zeros((len(levers), 6))  # at rest, nothing external: nothing to solve
             return obs
         self.shift = wrench_shift(levers, b, self.b_capture)
         return shifted_observation(obs, self.shift)
