@@ -2,6 +2,12 @@
 
 from __future__ import annotations
 
+import json
+import subprocess
+import sys
+from pathlib import Path
+from typing import Any
+
 import numpy as np
 import pinocchio as pin
 
@@ -31,3 +37,16 @@ def along(model: RobotModel, q: np.ndarray, v: np.ndarray, t: float) -> np.ndarr
 def make_task(types: dict[str, type[Task]], type_name: str, yaml: str, model: RobotModel, name: str | None = None) -> Task:
     """A task of ``type_name`` built strictly from YAML text (named after its type by default)."""
     return build_task(types[type_name], name or type_name, parse_yaml(yaml, f"<{type_name}>"), model)
+
+
+def run_summary(tmp_path: Path, config: Path, duration: float, *overrides: str, timeout: float = 600.0) -> dict[str, Any]:
+    """``fsm-balance run CONFIG --headless`` in a subprocess for ``duration`` [s] with each
+    override as ``--set``; asserts exit 0 and returns the summary JSON."""
+    summary = tmp_path / "out.json"
+    args = [sys.executable, "-m", "fsm_balance.cli", "run", str(config), "--headless", "--duration",
+            str(duration), "--summary", str(summary), "--no-log"]
+    for o in overrides:
+        args += ["--set", o]
+    proc = subprocess.run(args, check=False, capture_output=True, text=True, timeout=timeout)
+    assert proc.returncode == 0, proc.stderr
+    return json.loads(summary.read_text())

@@ -2,14 +2,12 @@
 
 from __future__ import annotations
 
-import json
 import re
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from robot_helpers import run_summary
 
 from fsm_balance.errors import RobotModuleError
 from fsm_balance.robot import example_robot_data
@@ -109,14 +107,7 @@ def test_scenarios_resolve_for_g1(config: str) -> None:
 
 
 def _run(tmp_path: Path, config: str, duration: float, *overrides: str) -> dict:
-    summary = tmp_path / "out.json"
-    args = [sys.executable, "-m", "fsm_balance.cli", "run", str(ROOT / config), "--headless", "--duration",
-            str(duration), "--set", "robot=g1", "--summary", str(summary), "--no-log"]
-    for o in overrides:
-        args += ["--set", o]
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(summary.read_text())
+    return run_summary(tmp_path, ROOT / config, duration, "robot=g1", *overrides)
 
 
 @requires_g1

@@ -2,13 +2,11 @@
 
 from __future__ import annotations
 
-import json
-import subprocess
-import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from robot_helpers import run_summary
 
 from fsm_balance.errors import RobotModuleError
 from fsm_balance.robot import example_robot_data
@@ -100,14 +98,7 @@ def test_point_wrench_cone_has_no_moment() -> None:
 
 
 def _run(tmp_path: Path, config: Path, duration: float, *overrides: str) -> dict:
-    summary = tmp_path / "out.json"
-    args = [sys.executable, "-m", "fsm_balance.cli", "run", str(config), "--headless", "--duration",
-            str(duration), "--summary", str(summary), "--no-log"]
-    for o in overrides:
-        args += ["--set", o]
-    proc = subprocess.run(args, capture_output=True, text=True, timeout=600)
-    assert proc.returncode == 0, proc.stderr
-    return json.loads(summary.read_text())
+    return run_summary(tmp_path, config, duration, *overrides)
 
 
 @requires_go2

@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import importlib.metadata
-import json
 import re
-import subprocess
 import sys
 from pathlib import Path
 
 import numpy as np
 import pytest
+from robot_helpers import run_summary
 
 from fsm_balance.errors import RobotModuleError
 from fsm_balance.robot import example_robot_data
@@ -131,15 +130,7 @@ def test_surfaces_on_the_bodies_owning_the_geoms(talos: RobotModule) -> None:
 @pytest.mark.slow
 @pytest.mark.parametrize("backend", ["native", "placo"])
 def test_talos_stands_in_half_sitting(tmp_path: Path, backend: str) -> None:
-    summary = tmp_path / "out.json"
-    proc = subprocess.run(
-        [sys.executable, "-m", "fsm_balance.cli", "run", str(ROOT / "configs/half_sitting.yaml"), "--headless",
-         "--duration", "10", "--set", "robot=talos", "--set", f"solver.backend={backend}",
-         "--summary", str(summary), "--no-log"],
-        capture_output=True, text=True, timeout=300,
-    )
-    assert proc.returncode == 0, proc.stderr
-    s = json.loads(summary.read_text())
+    s = run_summary(tmp_path, ROOT / "configs/half_sitting.yaml", 10.0, "robot=talos", f"solver.backend={backend}", timeout=300.0)
     assert s["fell"] is False and s["status"] == "completed" and s["robot"] == "talos"
     assert s["backend"] == backend and s["qp_failures"] == 0
     assert s["com_drift_max"] < 0.002  # [m] measured 0.36 mm
