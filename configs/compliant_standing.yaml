@@ -23,7 +23,7 @@ contacts:
 perturbations:                  # 0.1 s pushes at the torso (WAIST_R_S centre of mass, 1.25 m above the soles)
   # Single-push limits on these pads, bisected to +-5 N (benchmarks/README.md). HalfSitting alone
   # survives +x 172 N, -x 177 N, +y 163 N, so of these three pushes only +x exceeds it (it falls
-  # there). This controller survived +x 200 N, -x 200 N, +y 243 N (with its contact limits on, 25 N
+  # there). This controller survived +x 195 N, -x 200 N, +y 250 N (with its contact limits on, 25 N
   # ladder: +x 175-200 N, -x 200-225 N, +y 200-225 N).
   - {at: 3.0, body: WAIST_R_S, force: [180.0, 0.0, 0.0], duration: 0.1}
   - {at: 6.0, body: WAIST_R_S, force: [-125.0, 0.0, 0.0], duration: 0.1}
@@ -55,7 +55,7 @@ states:
     # - P 1 -> 0.7, the middle of a stable range: P 0.35 and P 1.4 both stand.
     # - Q_com kept at table 5.2: the higher q_com / q_w the descent liked in position mode make
     #   torque mode jitter and fall at 0.9x the pushes.
-    # Result (position, 12 s): peaks 74 / 33 / 60 mm (table 5.2: 80 / 39 / 56), each settled to 3 mm
+    # Result (position, 12 s): peaks 74 / 33 / 51 mm (table 5.2: 80 / 39 / 56), each settled to 3 mm
     # within 1.4 s, no lifted sole (table 5.2: the right sole lifts in the side push). The CoP still
     # reaches the sole edge in every push. With the CoP held at the toe from t = 0, a rigid body
     # still moves >= 40 mm under the +x 180 N push (see the README), so an ankle strategy cannot
@@ -63,7 +63,13 @@ states:
     W: {force: 0.35, moment: 0.5}
     Q:
       com: {position: 1.0e6, orientation: 3.0e4, velocity: 300.0, angular_velocity: 3000.0}
-      contact: {position: 2.7e7, orientation: 3.3e4, velocity: 1.1e4, angular_velocity: 1.5e4}
+      # position and orientation [x, y, z] (the state's world axes): the soles' height 1.5e7 rather than 2.7e7 and their
+      # roll 1e6 rather than 3.3e4, so that a side push moves load between the feet (one sole down,
+      # the other up) instead of rolling both soles to their side edges: +y 160 N peaks at 51 mm
+      # instead of 60, with no lifted tick, and the clean +y threshold rises from 30-35 to 40-45 N
+      # (benchmarks/README.md, "Lateral load transfer"). Height 1e7 lifts the right sole; roll 3e6 takes
+      # the clean threshold to 45-50 N but the +y recovery to 2 s.
+      contact: {position: [2.7e7, 2.7e7, 1.5e7], orientation: [1.0e6, 3.3e4, 3.3e4], velocity: 1.1e4, angular_velocity: 1.5e4}
     P: 0.7
     lqr: continuous               # discrete (eq. 5.9-5.13) measured ~2 mm worse
     contact_feedback: measured
@@ -71,7 +77,7 @@ states:
     #   --set "states.Compliant.limits={friction: 0.7, cop: true, min_force: 10.0, horizon: [0.1]}"
     # each tick the LQR command is projected so that every sole's predicted wrench (100 ms ahead,
     # from its measured one) keeps f_z >= 10 N, the friction pyramid of mu 0.7 and the CoP inside the
-    # sole. Measured on this sequence: peaks 75 / 34 / 59 mm (without: 74 / 33 / 60), settled within
+    # sole. Measured on this sequence (with Q_c z 2.7e7): peaks 75 / 34 / 59 mm (without: 74 / 33 / 60), settled within
     # 2.3 / 0.8 / 1.2 s, and a lower single-push limit in +x and +y (benchmarks/README.md, "Contact
     # limits in the law"); in torque mode it falls. Not better yet, so not the default.
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)

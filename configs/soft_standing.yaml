@@ -34,8 +34,10 @@ states:
   Compliant:
     base: CompliantBalance
     model: {Kfp: 2.4e4, Kfd: 900.0, Ktp: 320.0, Ktd: 13.5}   # belief: table 4.1 with -20 % stiffness, -10 % damping
-    # W, Q, P and contact feedback: compliant_standing.yaml's tuning, unchanged (contact limits off, as
-    # there: with them the y survival drops from 225 to 175 N, benchmarks/README.md).
+    # W, Q, P and contact feedback: compliant_standing.yaml's tuning before its lateral Q_c (soles'
+    # height 1.5e7, roll 1e6): on these feet that change lowers the y survival from 250-255 to
+    # 225-230 N, so it is not taken here. Contact limits off, as there (with them the y survival
+    # drops by 25-50 N, benchmarks/README.md).
     W: {force: 0.35, moment: 0.5}
     Q:
       com: {position: 1.0e6, orientation: 3.0e4, velocity: 300.0, angular_velocity: 3000.0}
