@@ -13,7 +13,8 @@ panel posts them (``ctl.post``) and the next tick applies them, so a user's acti
 logged like a scripted one.
 
 Log entry names are ``/``-separated paths (``stabilizer/dcm/error``); each becomes a rerun entity
-(``/<name>``), with one scalar series per component (``labels``).
+(``/<name>``), with one scalar series per component (``labels``), read back as ``/<name>/<label>``
+(:mod:`fsm_balance.log.entries`).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ class LogEntry:
     name: str
     getter: Getter
     unit: str = ""
-    labels: tuple[str, ...] = ()  # one per component (rerun leaves /<name>/<label>); () with size 1: a scalar
+    labels: tuple[str, ...] = ()  # one per component (series /<name>/<label>); () with size 1: a scalar
     rate: float | None = None  # [Hz] in the run log; None: the log's default (log.rate); math.inf: every tick (fsm_balance/log/rates.py)
     width: int = 0  # components of an unlabelled vector (one multi-series entity); 0: len(labels) or 1
 

@@ -95,15 +95,19 @@ def test_entities_are_logged_at_their_configured_rates(tmp_path: Path) -> None:
 
 
 def _size_bound(ctl: Controller, rec_rates: Recorder, seconds: float) -> float:
-    """[bytes] the uncompressed rows ``seconds`` of the configured rates give: each scalar entity's rows
-    (row bytes + 8 per value), the 3D rows (values counted as 8 bytes though rerun stores 4)."""
+    """[bytes] the uncompressed rows ``seconds`` of the configured rates give: each entry's own entity's
+    rows (row bytes + 8 per value), the packed entity's (one row a tick, 8 bytes per packed value),
+    the 3D rows (values counted as 8 bytes though rerun stores 4)."""
     rates = rec_rates.rates
     assert rates is not None
-    total = 0.0
+    total, packed = 0.0, 0
     for entry in ctl.logger.entries():
-        width = entry.size if not entry.labels else 1
-        for every in rates.entity_every(entry):
-            total += seconds / (every * DT) * (ROW_BYTES + 8 * width)
+        layout = rates.layout(entry)
+        packed += len(layout.packed)
+        if layout.own:
+            total += seconds / (layout.every * DT) * (ROW_BYTES + 8 * len(layout.own))
+    assert packed > 0
+    total += seconds / DT * (ROW_BYTES + 8 * packed)
     world = rec_rates.world
     assert world is not None
     widths = [world.base.values.shape[1], world.com.values.shape[1], world.com_reference.values.shape[1],
