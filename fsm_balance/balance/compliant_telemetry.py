@@ -3,8 +3,8 @@
 Registered by the law's owner under itself as the source (removed at its teardown), again at
 every capture (the state vector's size and the contact set change):
 
-- log: ``balance/x``, ``balance/z``, ``balance/y`` (nx), ``balance/u`` (6 per contact),
-  ``balance/switch_blend``; per contact ``balance/<s>/force``, ``moment``, ``force_ref``,
+- log: ``balance/x``, ``balance/z``, ``balance/y`` (nx), ``balance/u`` (6 per contact), at
+  :data:`VECTOR_RATE` (wide: at the log's 25 Hz they were a sixth of a log), ``balance/switch_blend``; per contact ``balance/<s>/force``, ``moment``, ``force_ref``,
   ``moment_ref`` (world axes, on the robot) and ``contacts/<s>/reference/force``, ``moment``
   (surface frame) and ``contacts/<s>/normal_force_error`` (measured − reference f_z [N]);
   the values of the ticks the law commanded (NaN otherwise);
@@ -22,11 +22,19 @@ import numpy as np
 from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw
 from fsm_balance.balance.limits_telemetry import register_limits_telemetry
 from fsm_balance.balance.observation import BalanceObservation
-from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput
 from fsm_balance.fsm.api import Ctl
+from fsm_balance.telemetry import (
+    ArrayInput,
+    Arrow,
+    Button,
+    Checkbox,
+    Label,
+    NumberInput,
+)
 
 XYZ = ("x", "y", "z")
 CATEGORY = ("Compliant balance",)
+VECTOR_RATE = 5.0  # [Hz] the LQR vectors in the run log (the per-contact wrenches stay at the log's rate)
 
 
 class LawOwner(Protocol):
@@ -74,8 +82,8 @@ def register_telemetry(owner: LawOwner, ctl: Ctl) -> None:
     if law.feedback is not None:
         nx, nu = law.feedback.model.nx, 6 * len(surfaces)
         for key in ("x", "z", "y"):
-            ctl.logger.add(owner, f"balance/{key}", commanded(lambda c, key=key: getattr(c.output, key)), size=nx)
-        ctl.logger.add(owner, "balance/u", commanded(lambda c: c.output.u), size=nu)
+            ctl.logger.add(owner, f"balance/{key}", commanded(lambda c, key=key: getattr(c.output, key)), size=nx, rate=VECTOR_RATE)
+        ctl.logger.add(owner, "balance/u", commanded(lambda c: c.output.u), size=nu, rate=VECTOR_RATE)
         ctl.logger.add(owner, "balance/switch_blend", commanded(lambda c: c.blend))
         register_limits_telemetry(owner, ctl)
     for s in surfaces:

@@ -46,6 +46,7 @@ if TYPE_CHECKING:
     from fsm_balance.telemetry import Logger
 
 Array = NDArray[np.float64]
+TASK_LABELS = ("eval", "speed", "weight", "stiffness")  # a task's log entry, tasks/<name>
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -225,17 +226,18 @@ class Task:
 
     # ---- telemetry (mc_rtc's addToLogger / removeFromLogger) -------------------------------
     def add_to_logger(self, logger: Logger) -> None:
-        """Log ``tasks/<name>/{eval,speed,weight,stiffness}`` every tick; the solver calls this when
-        the task is added (subclasses may add more entries under ``tasks/<name>/``)."""
-        prefix = f"tasks/{self.name}"
-        logger.add(self, f"{prefix}/eval", self._logged_eval)
-        logger.add(self, f"{prefix}/speed", self._logged_speed)
-        logger.add(self, f"{prefix}/weight", lambda: self.weight)
-        logger.add(self, f"{prefix}/stiffness", lambda: self.stiffness, unit="1/s^2")
+        """Log ``tasks/<name>`` (labels eval, speed, weight, stiffness [1/s^2]: one row for the four
+        in the run log); the solver calls this when the task is added (subclasses may add more
+        entries under ``tasks/<name>/``)."""
+        logger.add(self, f"tasks/{self.name}", self._logged, unit="-, -, -, 1/s^2", labels=TASK_LABELS)
 
     def remove_from_logger(self, logger: Logger) -> None:
         """Remove what :meth:`add_to_logger` added (the solver calls this when the task is removed)."""
         logger.remove(self)
+
+    def _logged(self) -> tuple[float, float, float, float]:
+        """The values of :data:`TASK_LABELS`."""
+        return self._logged_eval(), self._logged_speed(), self.weight, self.stiffness
 
     def _logged_eval(self) -> float:
         """:meth:`eval`; the base class' norm without np.linalg.norm's overhead (~2 µs a call)."""
