@@ -1,9 +1,10 @@
 """``log:`` the run log's rates (scenario key; :mod:`fsm_balance.log.rates` applies them).
 
-At 200 Hz every scalar series costs ~26 bytes a tick in a rerun file (row id, time, value), so
-a log that writes all of them at the tick rate grows by ~90 MB per simulated minute. A person
-reads joint angles, task errors or the LQR vectors at a few tens of hertz; the signals of
-``fsm-balance report`` stay at the tick rate so its figures and tables do not change::
+In a rerun file a row costs ~20 bytes (row id, time) plus 8 a value, so a log that writes each
+of its ~230 scalar series at 200 Hz grows by ~90 MB per simulated minute. A person reads joint
+angles, task errors or the LQR vectors at a few tens of hertz; the signals of ``fsm-balance
+report`` stay at the tick rate (packed: one row a tick for all) so its figures and tables do not
+change::
 
     log:
       rate: 25.0        # [Hz] scalar entries that set no rate of their own (null: every tick)

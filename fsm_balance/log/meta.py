@@ -9,11 +9,13 @@ import rerun.blueprint as rrb
 
 from fsm_balance.log.entries import SIM_TIME
 from fsm_balance.log.rates import Rates
+from fsm_balance.log.reader import PACKED
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
 
-LAYOUT_VERSION = 2  # 1: every series at every tick on both timelines; 2: decimated (log.rate), scalars on sim_time only
+LAYOUT_VERSION = 3  # 1: every series at every tick on both timelines; 2: decimated (log.rate), scalars on sim_time only;
+# 3: the full-rate series packed into /full_rate, one multi-line entity per entry
 
 
 def metadata(ctl: Controller, rates: Rates) -> dict[str, Any]:
@@ -42,7 +44,8 @@ def metadata(ctl: Controller, rates: Rates) -> dict[str, Any]:
 
 
 def blueprint(ctl: Controller) -> rrb.Blueprint:
-    """3D view and events on the left; CoM error, CoP, normal forces and pushes on the right."""
+    """3D view and events on the left; on the right the series kept at every tick (the report's:
+    CoM error, CoP, normal forces, pushes; one line each, named), the CoM and the QP's contact forces."""
     contacts = [c.robot_surface for c in ctl.contacts.values()]
     return rrb.Blueprint(
         rrb.Horizontal(
@@ -52,10 +55,10 @@ def blueprint(ctl: Controller) -> rrb.Blueprint:
                 row_shares=[3, 1],
             ),
             rrb.Vertical(
-                rrb.TimeSeriesView(origin="/com/error", name="CoM error [m]"),
-                rrb.TimeSeriesView(origin="/contacts", contents=[f"+ /contacts/{s}/cop/**" for s in contacts], name="CoP [m]"),
-                rrb.TimeSeriesView(origin="/contacts", contents=[f"+ /contacts/{s}/force/z" for s in contacts], name="normal force [N]"),
-                rrb.TimeSeriesView(origin="/pushes/force", name="pushes [N]"),
+                rrb.TimeSeriesView(origin=PACKED, name="every tick: the report's signals (SI units)"),
+                rrb.TimeSeriesView(origin="/com", contents=["+ /com/measured", "+ /com/control", "+ /com/reference"], name="CoM [m]"),
+                rrb.TimeSeriesView(origin="/contacts", contents=[f"+ /contacts/{s}/qp/force" for s in contacts], name="QP contact forces [N]"),
+                row_shares=[2, 1, 1],
             ),
             column_shares=[2, 3],
         ),

@@ -12,7 +12,7 @@ every run writes one.
 
 Rates (:mod:`fsm_balance.log.rates`, the scenario's ``log:`` section): the signals of ``fsm-balance
 report`` at every tick, the other scalar entries at ``log.rate`` (25 Hz by default) unless they
-set their own ``rate``, the 3D view at ``log.pose_rate`` (25 Hz).
+set their own ``rate`` (the balance's LQR vectors: 5 Hz), the 3D view at ``log.pose_rate`` (25 Hz).
 
 Timelines: ``sim_time`` (duration) is the tick's time, i.e. the time of the observation the
 tick acted on and of the FSM events it emitted (mc_rtc's ``t``: the first row is t = 0);
@@ -21,9 +21,12 @@ tick acted on and of the FSM events it emitted (mc_rtc's ``t``: the first row is
 recorder) both continue from the last tick, and ``/fsm/events`` says "reset". Units are SI
 unless the name says otherwise.
 
-Entity layout. Every log entry ``a/b`` gives ``/a/b/<label>`` (one scalar entity per label) or
-``/a/b`` (a scalar, or a multi-line entity for an unlabelled vector). What the framework
-registers (``<s>`` a robot surface, ``<task>`` a solver task)::
+Entity layout, as :mod:`fsm_balance.log.reader` gives it back: every log entry ``a/b`` gives the
+series ``/a/b/<label>`` (one per label) or ``/a/b`` (a scalar, or an unlabelled vector, one
+multi-line series). In the file (:mod:`fsm_balance.log.entries`) an entry is one entity ``/a/b``
+(its labels the viewer's line names), and the series kept at every tick are the named columns of
+one entity, ``/full_rate`` (one row a tick for all). What the framework registers (``<s>`` a
+robot surface, ``<task>`` a solver task)::
 
     /meta/run                      static JSON text: scenario, robot, control mode, backend, dt,
                                    joint names, surfaces (body, size, sole half extents),
@@ -35,6 +38,7 @@ registers (``<s>`` a robot surface, ``<task>`` a solver task)::
     /joints/q_cmd, /joints/v_cmd   the QP command ctl.q / ctl.v sent to the servos (qOut / alphaOut)
     /joints/tau                    measured joint torques [N.m] (when the observer has them)
     /joints/tau_qp                 the QP's joint torques [N.m] (tauOut)
+    /full_rate                     in the file: the series below kept at every tick (the report's), named
     /base/measured/{x,y,z}         floating base position [m]; .../{roll,pitch,yaw} [rad] (ZYX)
     /base/control/...              the same for the control (QP) robot
     /com/measured/{x,y,z}          CoM of the observed robot [m]
