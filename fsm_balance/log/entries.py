@@ -100,6 +100,7 @@ class Table:
         self.values = np.empty((capacity, offset))
         self.present = np.ones((capacity, len(entries)), dtype=bool)
         self.n = 0
+
     def sample(self, t: float, tick: int) -> None:
         """Call every getter once and store its value as this tick's row."""
         n = self.n

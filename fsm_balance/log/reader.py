@@ -76,8 +76,8 @@ def _times(rb: pa.RecordBatch) -> np.ndarray:
     return rb.column(SIM_TIME).cast(pa.int64()).to_numpy(zero_copy_only=False) * 1e-9
 
 
-def _scalar_rows(rb: pa.RecordBatch) -> np.ndarray:
-    """The Scalars column as (rows, channels)."""
+def _scalar_rows(rb: pa.RecordBatch, fill: float = np.nan) -> np.ndarray:
+    """The Scalars column as (rows, channels); the cells a shorter row lacks hold ``fill``."""
     col = rb.column(SCALARS)
     n = len(col)
     if n == 0:
@@ -87,7 +87,7 @@ def _scalar_rows(rb: pa.RecordBatch) -> np.ndarray:
     width = int(lengths.max())
     if np.all(lengths == width):
         return flat.reshape(n, width)
-    out = np.full((n, max(width, 1)), np.nan)  # rows of different widths (chunks compacted by `rerun rrd optimize`)
+    out = np.full((n, max(width, 1)), fill)  # rows of different widths (chunks compacted by `rerun rrd optimize`)
     starts = np.concatenate([[0], np.cumsum(lengths)[:-1]])
     for i, (start, length) in enumerate(zip(starts, lengths)):
         out[i, :length] = flat[start:start + length]
@@ -128,9 +128,10 @@ class _Series:
                 if column and column[-1]:
                     self.labels[entity] = list(column[-1])
             elif entity == PACKED and SIM_TIME in names:
-                self.packed_names.append((_times(rb), [list(n or []) for n in column]))
+                logged = np.array([n is not None for n in column], dtype=bool)  # a compacted chunk: rows of other components
+                self.packed_names.append((_times(rb)[logged], [list(n) for n in column if n is not None]))
         if not is_static and SCALARS in names and SIM_TIME in names:
-            self.rows[entity].append((_times(rb), _scalar_rows(rb)))
+            self.rows[entity].append((_times(rb), _scalar_rows(rb, ABSENT if entity == PACKED else np.nan)))
 
     def series(self) -> dict[str, list[Part]]:
         """Every series by its flat entity path: packed columns and labelled columns split out."""

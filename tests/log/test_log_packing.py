@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from collections import defaultdict
 from pathlib import Path
 
@@ -80,3 +82,17 @@ def test_one_row_a_tick_for_every_packed_series(tmp_path: Path) -> None:
             rows += rb.num_rows
     assert rows == TICKS
     assert {"/" + n for n in names} == set(recorded)
+
+
+def test_a_compacted_log_reads_the_same(tmp_path: Path) -> None:
+    """``rerun rrd optimize`` merges chunks (here the packed rows of both layouts, of two widths, into
+    one): every series reads back the same."""
+    path, _recorded = _record(tmp_path)
+    compacted = tmp_path / "compacted.rrd"
+    subprocess.run([sys.executable, "-m", "rerun", "rrd", "optimize", "--max-rows", "100000", str(path), "-o", str(compacted)],
+                   check=True, capture_output=True)
+    a, b = RunLog(path), RunLog(compacted)
+    assert a.entities() == b.entities()
+    for name in a.entities():
+        for x, y in zip(a.scalars(name), b.scalars(name)):
+            np.testing.assert_array_equal(x, y, err_msg=name)
