@@ -3,10 +3,11 @@
 Registered by the law's owner under itself as the source (removed at its teardown), again at
 every capture (the state vector's size and the contact set change):
 
-- log: ``balance/x``, ``balance/z``, ``balance/y`` (nx), ``balance/u`` (6 per contact), at
-  :data:`VECTOR_RATE` (wide: at the log's 25 Hz they were a sixth of a log), ``balance/switch_blend``; per contact ``balance/<s>/force``, ``moment``, ``force_ref``,
-  ``moment_ref`` (world axes, on the robot) and ``contacts/<s>/reference/force``, ``moment``
-  (surface frame) and ``contacts/<s>/normal_force_error`` (measured − reference f_z [N]);
+- log: ``balance/x``, ``balance/z``, ``balance/y`` (nx), ``balance/u`` (6 per contact) at
+  :data:`VECTOR_RATE` (wide vectors, read for their trend), ``balance/switch_blend``; per contact
+  ``balance/<s>/force``, ``moment``, ``force_ref``, ``moment_ref`` (world axes, on the robot) and
+  ``contacts/<s>/reference/force``, ``moment`` (surface frame) and ``contacts/<s>/normal_force_error``
+  (measured − reference f_z [N]);
   the values of the ticks the law commanded (NaN otherwise);
 - GUI category ``("Compliant balance",)``: the status, Enabled, the Q scales, Recompute gain and
   each contact's reference-force arrow; ``("Compliant balance", "W <s>")``: the trade-off W.
