@@ -4,16 +4,23 @@ from __future__ import annotations
 
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import numpy as np
 import pinocchio as pin
 import pytest
 from robot_helpers import make_task
 
-from fsm_balance.errors import ConfigError, PluginError, UnknownKeyError, UnknownNameError
+from fsm_balance.config.yaml_io import parse_yaml
+from fsm_balance.errors import (
+    ConfigError,
+    PluginError,
+    UnknownKeyError,
+    UnknownNameError,
+)
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.plugins import builtin_tasks_dir, load_task_types
-from fsm_balance.solver.task import Task
+from fsm_balance.solver.task import Task, build_task
 
 
 def test_builtin_types_load_by_path_under_unique_names(task_types: dict[str, type[Task]]) -> None:
@@ -73,6 +80,13 @@ def test_com_keys(task_types: dict[str, type[Task]], model: RobotModel) -> None:
     np.testing.assert_allclose(t.row_weights(), [1, 1, 0])
     t.move_target([0.0, 0.0, -0.1])
     assert t.error()[2] == pytest.approx(-0.1)
+    observed = RobotModel(model.module)  # feet 3 cm forward of the control robot's
+    q = model.q.copy()
+    q[0] += 0.03
+    observed.update(q, model.v)
+    ctl = SimpleNamespace(real=observed)
+    t = build_task(task_types["com"], "com", parse_yaml("above: [LeftFoot, RightFoot]", "<com>"), model, ctl)
+    np.testing.assert_allclose(t.target[:2], [0.03, 0.0], atol=1e-12)  # above the observed feet, not the control ones
     with pytest.raises(ConfigError, match="once"):
         make_task(task_types, "com", "target: [0, 0, 1]\ncom: [0, 0, 1]", model)
     with pytest.raises(UnknownKeyError, match="did you mean 'move_com'"):
