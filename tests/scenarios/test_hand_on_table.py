@@ -90,6 +90,15 @@ def _talos_available() -> bool:
 
 
 @pytest.mark.skipif(not _talos_available(), reason="example-robot-data (Talos) is not installed")
+def test_push_while_the_com_is_shifted_forward() -> None:
+    """The panel's default push (+x 100 N, 0.1 s) near the end of Shift, the CoM 4 cm forward: before
+    the com task read the observed feet, Lift's target inherited the control feet's deflection after
+    the push (37 mm further forward) and the robot fell at 6.3 s."""
+    r = run(CONFIG, 7.0, ("perturbations=[{at: 3.5, body: WAIST_R_S, force: [100.0, 0.0, 0.0], duration: 0.1}]",))
+    assert not r.summary["fell"], r.summary["status"]
+    assert r.ctl.states_visited()[:4] == ["Stand", "Shift", "Lift", "Reach"]
+
+
 def test_talos_runs_the_same_scenario() -> None:
     """--set robot=talos: the robots.talos section supplies the body names, reach and push."""
     r = run(CONFIG, 23.0, ("robot=talos",))
