@@ -1,7 +1,7 @@
 """``HalfSitting``: posture to the robot's half-sitting stance, CoM above the middle of the feet.
 
 The controller's posture task gets the module's half-sitting targets (optionally a different
-stiffness while the state runs); a CoM task holds the CoM above the midpoint of the module's observed
+stiffness while the state runs); a CoM task holds the CoM above the midpoint of the module's
 ``feet`` surfaces at its current height. The state completes on ``completion`` (evaluated on
 the posture task; mc_rtc's ``eval`` by default) and, as the last state of an FSM, keeps both
 tasks alive until the run ends.
@@ -14,7 +14,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from fsm_balance.config.strict import check, non_negative, positive
-from fsm_balance.fsm.api import Ctl
+from fsm_balance.fsm.api import Ctl, placement_robot
 from fsm_balance.fsm.criteria import CompletionConfig
 from fsm_balance.fsm.posture import PostureStateConfig, PostureTargetState
 
@@ -45,7 +45,7 @@ class HalfSitting(PostureTargetState):
         self.com_task = None
         if self.config.com is not None:
             feet = ctl.module.config.feet or list(ctl.module.surfaces)[:2]
-            mid = np.mean([ctl.real.frame_pose(s)[1] for s in feet], axis=0)  # observed feet (tasks/com.py, above)
+            mid = np.mean([placement_robot(ctl).frame_pose(s)[1] for s in feet], axis=0)
             height = self.config.com.height if self.config.com.height is not None else float(ctl.robot.com()[2])
             target = np.array([mid[0], mid[1], height])
             self.com_task = self.add_task(

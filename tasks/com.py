@@ -2,16 +2,16 @@
 
 e = c* − c [m], ė = ċ* − ċ, J = J_com (3, nv), J̇ v = the CoM acceleration at q̈ = 0.
 The target defaults to the CoM when the task is created; mc_rtc's keys set it (below). ``above``
-reads the surfaces on the observed robot (``ctl.real``; the control robot when there is no
-controller): under the balance the control robot's contact limbs carry the law's commanded
-deflections, centimetres after a push, so a target placed over the control feet at a state's start
-would inherit them (hand_on_table: a +x push in Shift put Lift's target 37 mm further forward).
+reads the surfaces on :func:`~fsm_balance.fsm.api.placement_robot`: the observed robot while the
+balance runs, whose law moves the control robot's contact limbs by centimetres after a push, so a
+target placed over the control feet at a state's start would inherit that (hand_on_table: a +x push
+in Shift put Lift's target 37 mm further forward); else (and without a controller) the control robot.
 
     type: com
     weight: 100.0
     stiffness: 20.0
     target: [0.0, 0.0, 0.80]     # absolute target [m] (else the current CoM); mc_rtc's `com:` also works
-    above: [LeftFoot, RightFoot] # x, y at the middle of these surfaces as observed (z kept)
+    above: [LeftFoot, RightFoot] # x, y at the middle of these surfaces (z kept)
     move_com: [0.0, 0.0, -0.02]  # then displaced by this offset [m] (world)
     dimWeight: [1, 1, 0.1]
 """
@@ -24,7 +24,7 @@ from typing import ClassVar
 import numpy as np
 
 from fsm_balance.config.strict import Vec3, ref
-from fsm_balance.fsm.api import Ctl
+from fsm_balance.fsm.api import Ctl, placement_robot
 from fsm_balance.robot.model import RobotModel
 from fsm_balance.solver.task import Array, Task, TaskConfig
 
@@ -55,8 +55,8 @@ class CoMTask(Task):
         given = config.target if config.target is not None else config.com
         target = model.com() if given is None else np.array(given, dtype=float)
         if config.above:
-            observed = model if ctl is None else ctl.real
-            target[:2] = np.mean([observed.frame_pose(s)[1][:2] for s in config.above], axis=0)
+            placed = model if ctl is None else placement_robot(ctl)
+            target[:2] = np.mean([placed.frame_pose(s)[1][:2] for s in config.above], axis=0)
         self.target: Array = target + np.asarray(config.move_com, dtype=float)  # [m]
         self.target_velocity: Array = np.zeros(3)  # [m/s]
         self.target_acceleration: Array = np.zeros(3)  # [m/s^2]

@@ -66,3 +66,12 @@ class Ctl(Protocol):
     def register_executor(self, executor: Executor) -> None: ...
 
     def unregister_executor(self, executor: Executor) -> None: ...
+
+
+def placement_robot(ctl: Ctl) -> RobotModel:
+    """The robot whose surfaces say where the contacts stand (a CoM target "above" the feet): the
+    observed robot while the persistent balance runs, since the control robot's contact limbs then
+    carry the law's commanded deflections (centimetres after a push); else the control robot,
+    whose contacts are the QP's."""
+    balance = getattr(ctl, "balance", None)
+    return ctl.real if balance is not None and balance.running else ctl.robot

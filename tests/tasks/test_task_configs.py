@@ -80,13 +80,14 @@ def test_com_keys(task_types: dict[str, type[Task]], model: RobotModel) -> None:
     np.testing.assert_allclose(t.row_weights(), [1, 1, 0])
     t.move_target([0.0, 0.0, -0.1])
     assert t.error()[2] == pytest.approx(-0.1)
-    observed = RobotModel(model.module)  # feet 3 cm forward of the control robot's
+    observed = RobotModel(model.module)  # its feet 3 cm forward of the control robot's
     q = model.q.copy()
     q[0] += 0.03
     observed.update(q, model.v)
-    ctl = SimpleNamespace(real=observed)
-    t = build_task(task_types["com"], "com", parse_yaml("above: [LeftFoot, RightFoot]", "<com>"), model, ctl)
-    np.testing.assert_allclose(t.target[:2], [0.03, 0.0], atol=1e-12)  # above the observed feet, not the control ones
+    for running, x in ((True, 0.03), (False, 0.0)):  # balance running: the observed feet, else the control ones
+        ctl = SimpleNamespace(real=observed, robot=model, balance=SimpleNamespace(running=running))
+        t = build_task(task_types["com"], "com", parse_yaml("above: [LeftFoot, RightFoot]", "<com>"), model, ctl)
+        np.testing.assert_allclose(t.target[:2], [x, 0.0], atol=1e-12)
     with pytest.raises(ConfigError, match="once"):
         make_task(task_types, "com", "target: [0, 0, 1]\ncom: [0, 0, 1]", model)
     with pytest.raises(UnknownKeyError, match="did you mean 'move_com'"):
