@@ -147,6 +147,20 @@ def _interrupt(_signum: int, _frame: object) -> None:
     raise KeyboardInterrupt
 
 
+def _caused_by_interrupt(exc: BaseException) -> bool:
+    """An exception raised because of a Ctrl-C / SIGTERM: Python wraps a KeyboardInterrupt raised
+    inside some hooks (e.g. a dataclass field's ``__set_name__`` while a module is imported) in a
+    RuntimeError whose cause is the interrupt."""
+    seen: set[int] = set()
+    cause: BaseException | None = exc
+    while cause is not None and id(cause) not in seen:
+        if isinstance(cause, KeyboardInterrupt):
+            return True
+        seen.add(id(cause))
+        cause = cause.__cause__ or cause.__context__
+    return False
+
+
 def main(argv: list[str] | None = None) -> int:
     """The program (``argv`` None: ``sys.argv``). SIGTERM outside a run ends like Ctrl-C (130);
     as the program, signals are ignored once it returns (the process is ending: no traceback)."""
@@ -158,6 +172,11 @@ def main(argv: list[str] | None = None) -> int:
         try:
             return _main(argv)
         except KeyboardInterrupt:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
+            print("interrupted", file=sys.stderr)
+            return EXIT_INTERRUPTED
+        except Exception as exc:
+            if not _caused_by_interrupt(exc):
+                raise
             print("interrupted", file=sys.stderr)
             return EXIT_INTERRUPTED
     finally:

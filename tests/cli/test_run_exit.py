@@ -9,6 +9,7 @@ import sys
 import time
 from pathlib import Path
 
+import pytest
 from ticking_run import ticking_command
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -42,3 +43,26 @@ def test_sigterm_ends_cleanly_and_writes_the_summary(tmp_path: Path) -> None:
     s = json.loads(summary.read_text())
     assert s["status"] == "stopped by SIGTERM"
     assert 0.0 < s["sim_time"] < 60.0 and s["fell"] is False
+
+
+def test_interrupt_wrapped_by_an_import_hook_exits_130(monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]) -> None:
+    """A signal during an import can surface as a RuntimeError caused by the KeyboardInterrupt (Python
+    wraps exceptions of a dataclass field's __set_name__): still 130 and one line, no traceback."""
+    from fsm_balance import cli
+
+    def interrupted_import(_argv: list[str]) -> int:
+        try:
+            raise KeyboardInterrupt
+        except KeyboardInterrupt as exc:
+            raise RuntimeError("Error calling __set_name__ on 'Field' instance") from exc
+
+    monkeypatch.setattr(cli, "_main", interrupted_import)
+    assert cli.main([]) == 130
+    assert capsys.readouterr().err.strip() == "interrupted"
+
+    def broken(_argv: list[str]) -> int:
+        raise RuntimeError("a real bug")
+
+    monkeypatch.setattr(cli, "_main", broken)
+    with pytest.raises(RuntimeError, match="a real bug"):
+        cli.main([])
