@@ -75,7 +75,7 @@ from fsm_balance.balance.estimation import approach_key
 from fsm_balance.compliance.estimator_approach import first_estimate_from_approach
 from fsm_balance.config.strict import check, non_negative, positive, ref
 from fsm_balance.errors import RuntimeFault
-from fsm_balance.fsm.api import Ctl
+from fsm_balance.fsm.api import Ctl, running_balance
 from fsm_balance.fsm.motion import ramped_travel
 from fsm_balance.fsm.sensors import ForceGuardedContact
 from fsm_balance.fsm.state import ContactSpec, State, StateConfig
@@ -169,8 +169,8 @@ class AddContact(ForceGuardedContact, State):
         self.task.set_offset(t0, self.rotation)
         ctl.fsm_event("add_contact_start", {"state": self.name, "surface": cfg.surface, "env_surface": cfg.env_surface,
                                             "gap": float(t0[2])})
-        balance = getattr(ctl, "balance", None)
-        if balance is not None and balance.running:  # the touch is a known external wrench until it is balanced
+        balance = running_balance(ctl)
+        if balance is not None:  # the touch is a known external wrench until it is balanced
             balance.add_external(ctl, cfg.surface)
             self.external = balance
 

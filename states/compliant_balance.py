@@ -27,7 +27,7 @@ from fsm_balance.balance.component_config import CompliantBalanceConfig, PDTaskC
 from fsm_balance.balance.driving import check_force_sensors
 from fsm_balance.errors import ConfigError
 from fsm_balance.fsm.state import State
-from fsm_balance.fsm.api import Ctl
+from fsm_balance.fsm.api import Ctl, running_balance
 
 __all__ = ["CompliantBalance", "CompliantBalanceConfig", "PDTaskConfig"]
 
@@ -50,8 +50,8 @@ class CompliantBalance(State):
 
     def start(self, ctl: Ctl) -> None:
         self.elapsed = 0.0  # [s]
-        persistent = getattr(ctl, "balance", None)
-        self.owns = persistent is None or not persistent.running
+        persistent = running_balance(ctl)
+        self.owns = persistent is None
         if self.owns:
             self.component = BalanceComponent(self.name, self.config, ctl)
             self.component.start(ctl)

@@ -22,7 +22,7 @@ from fsm_balance.errors import ConfigError
 from fsm_balance.fsm.criteria import CompletionCriteria
 from fsm_balance.fsm.state import State, StateConfig
 from fsm_balance.fsm.taskspec import TaskSpec
-from fsm_balance.fsm.api import Ctl
+from fsm_balance.fsm.api import Ctl, running_balance
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -49,10 +49,10 @@ class MetaTasks(State):
         self.tasks: dict[str, Any] = {}
         self.criteria: dict[str, CompletionCriteria] = {}
         self.handed: list[Any] = []  # CoM tasks handed to the persistent balance
-        balance = getattr(ctl, "balance", None)
+        balance = running_balance(ctl)
         for tname, spec in self.config.tasks.items():
             task = ctl.make_task(tname, spec)
-            if balance is not None and balance.running and getattr(type(task), "placo_kind", None) == "com":
+            if balance is not None and getattr(type(task), "placo_kind", None) == "com":
                 balance.follow_com(task)
                 self.handed.append(task)
             else:

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 if TYPE_CHECKING:
     import numpy as np
 
+    from fsm_balance.balance.component import BalanceComponent
     from fsm_balance.control.observer import Observation
     from fsm_balance.fsm.executor import Executor
     from fsm_balance.fsm.state import ContactSpec
@@ -40,6 +41,7 @@ class Ctl(Protocol):
     observation: Observation
     contacts: dict[tuple[str, str], ContactSpec]
     com_reference: np.ndarray | None  # [m] set by whoever owns the CoM target (the summary's CoM error)
+    balance: BalanceComponent | None  # the persistent balance of the scenario's ``balance:`` key (None when off)
     summary_sections: dict[str, Any]  # states add their own summary entries
     datastore: dict[str, Any]  # mc_rtc's datastore: values states share (e.g. AddContact's stiffness estimate)
     logger: Logger  # log entries by source (mc_rtc addToLogger)
@@ -73,5 +75,11 @@ def placement_robot(ctl: Ctl) -> RobotModel:
     observed robot while the persistent balance runs, since the control robot's contact limbs then
     carry the law's commanded deflections (centimetres after a push); else the control robot,
     whose contacts are the QP's."""
-    balance = getattr(ctl, "balance", None)
-    return ctl.real if balance is not None and balance.running else ctl.robot
+    return ctl.real if running_balance(ctl) is not None else ctl.robot
+
+
+def running_balance(ctl: Ctl) -> BalanceComponent | None:
+    """The persistent balance while it runs (motion states hand it their CoM targets, AddContact its
+    touch), else None."""
+    balance = ctl.balance
+    return balance if balance is not None and balance.running else None

@@ -7,10 +7,13 @@ Tests drive the FSM on a light subclass (no robot, no simulator); the real
 from __future__ import annotations
 
 import logging
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from fsm_balance.fsm.executor import Executor
 from fsm_balance.telemetry import Gui, Logger
+
+if TYPE_CHECKING:
+    from fsm_balance.balance.component import BalanceComponent
 
 log = logging.getLogger("fsm_balance")
 
@@ -26,6 +29,7 @@ class FsmHost:
         self.messages: list[tuple[str, str]] = []
         self.logger = Logger()  # log entries by source (states, tasks, components add and remove their own)
         self.gui = Gui()  # panel elements by source and category
+        self.balance: BalanceComponent | None = None  # the persistent balance (the controller sets it from the scenario)
 
     def fsm_event(self, kind: str, data: dict[str, Any]) -> None:
         self.events.append({"time": self.time, "kind": kind, **data})
