@@ -72,3 +72,20 @@ states:
 init: Stand
 transitions:
   - [Stand, OK, Together, Auto]
+control_modes:                  # merged when simulation.control_mode matches (after robots:, before --set)
+  torque:
+    states:
+      Compliant:
+        Q:
+          contact: {velocity: 3.0e4}
+      Shift:
+        base: MetaTasks
+        tasks:
+          com: {type: com, above: [FrontRightFoot, RearLeftFoot, RearRightFoot], weight: 1.0e4, stiffness: 10.0,
+                completion: {timeout: 2.0}}
+      Sequence:
+        transitions:
+          - [Wait, OK, Shift, Auto]
+          - [Shift, OK, Lift, Auto]
+          - [Lift, OK, Dwell, Auto]
+          - [Dwell, OK, Land, Auto]

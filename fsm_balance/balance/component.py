@@ -65,6 +65,7 @@ class BalanceComponent:
         self.config = config
         self.law = CompliantLaw(config, dt=ctl.dt, capture_at_once=ctl.control_mode == "torque",
                                 half_extents={n: sf.half_extents for n, sf in ctl.module.surfaces.items()})
+        self.points = {n: sf.point for n, sf in ctl.module.surfaces.items()}  # surface -> a point contact (no moment)
         self.estimation = BalanceEstimation(config.model.estimation) if config.model.estimate else None
         self.enabled = config.enabled
         self._rng = np.random.default_rng(0)
@@ -199,7 +200,7 @@ class BalanceComponent:
             surfaces = self.active
             forces, moments = balanced_wrenches(np.array([R @ geometry.contact(s).position for s in surfaces]),
                                                 np.array([ref[s][0] for s in surfaces]), np.array([ref[s][1] for s in surfaces]),
-                                                self._equilibrium(obs))
+                                                self._equilibrium(obs), [self.points[s] for s in surfaces])
             contacts = tuple(dataclasses.replace(geometry.contact(s), force=f, moment=t) for s, f, t in zip(surfaces, forces, moments))
             geometry = dataclasses.replace(geometry, contacts=contacts, plan_com=self.law.targets.com,
                                            plan_base_rotation=self.law.targets.base_rotation)
@@ -325,7 +326,7 @@ class BalanceComponent:
             return obs
         R = obs.base_rotation
         levers = np.array([R @ c.position - self.reference.offset for c in obs.contacts])
-        return self.feedforward.apply(obs, levers, self._equilibrium(obs))
+        return self.feedforward.apply(obs, levers, self._equilibrium(obs), [self.points[c.surface] for c in obs.contacts])
 
     def _hold_still(self) -> None:
         for task in self.contact_tasks.values():

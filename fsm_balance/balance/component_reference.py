@@ -27,6 +27,7 @@ arms from the reference CoM at that moment) and stores its reference in the movi
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Sequence
 from typing import Protocol
 
 import numpy as np
@@ -132,7 +133,7 @@ def relative_reference(reference: BalanceReference, offset: np.ndarray, rotation
 
 
 def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarray,
-                      b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+                      b: np.ndarray, points: Sequence[bool] = ()) -> tuple[np.ndarray, np.ndarray]:
     """The reference wrenches of a re-linearisation: the current ones (``forces``, ``moments``
     (n, 3) [N], [N.m], on the robot, world axes, about each contact's origin) corrected, least
     norm, to the equilibrium ``b`` of the reference CoM moving with c̈* and the external wrenches
@@ -140,7 +141,9 @@ def balanced_wrenches(levers: np.ndarray, forces: np.ndarray, moments: np.ndarra
 
         Σ f_i = m (c̈* − g) − Σ_e f_e,   Σ (l_i × f_i + τ_i) = −Σ_e (l_e × f_e + τ_e)   (l_i = ``levers``: CoM -> contact [m], world)
 
-    — not the measured wrenches, which a push or the motion itself would bias."""
+    — not the measured wrenches, which a push or the motion itself would bias. ``points[i]`` True:
+    contact i is a point, corrected by a force only (a moment there would fault the reduced model,
+    which has Ktp = 0 on it)."""
     w = np.hstack([forces, moments])  # (n, 6)
-    w = w + least_norm_change(levers, np.asarray(b, float) - equilibrium_matrix(levers) @ w.ravel())
+    w = w + least_norm_change(levers, np.asarray(b, float) - equilibrium_matrix(levers) @ w.ravel(), points)
     return w[:, :3], w[:, 3:]

@@ -57,16 +57,22 @@ def equilibrium_rhs(mass: float, acceleration: np.ndarray, external: Sequence[Ex
     return b
 
 
-def least_norm_change(levers: np.ndarray, residual: np.ndarray) -> np.ndarray:
+def least_norm_change(levers: np.ndarray, residual: np.ndarray, points: Sequence[bool] = ()) -> np.ndarray:
     """(n, 6) A⁺ r: the least-norm change of n contact wrenches (force, moment) that changes their
-    net force and moment about the CoM by ``residual`` r (6,)."""
+    net force and moment about the CoM by ``residual`` r (6,). ``points[i]`` True: contact i is a
+    point (a quadruped's foot), which exerts no moment: its moment columns of A are dropped, so its
+    change is a force only (A keeps full row rank with three non-collinear points)."""
     A = equilibrium_matrix(levers)
+    for i, point in enumerate(points):
+        if point:
+            A[:, 6 * i + 3:6 * i + 6] = 0.0
     return (A.T @ np.linalg.solve(A @ A.T, np.asarray(residual, float))).reshape(len(levers), 6)
 
 
-def wrench_shift(levers: np.ndarray, b: np.ndarray, b_capture: np.ndarray) -> np.ndarray:
-    """(n, 6) A⁺ (b − b_capture): the least-norm change of the reference wrenches (force, moment)."""
-    return least_norm_change(levers, np.asarray(b, float) - np.asarray(b_capture, float))
+def wrench_shift(levers: np.ndarray, b: np.ndarray, b_capture: np.ndarray, points: Sequence[bool] = ()) -> np.ndarray:
+    """(n, 6) A⁺ (b − b_capture): the least-norm change of the reference wrenches (force, moment;
+    ``points``: see :func:`least_norm_change`)."""
+    return least_norm_change(levers, np.asarray(b, float) - np.asarray(b_capture, float), points)
 
 
 def shifted_observation(obs: BalanceObservation, shift: np.ndarray) -> BalanceObservation:
@@ -87,10 +93,11 @@ class WrenchFeedforward:
     def captured(self, b: np.ndarray) -> None:
         self.b_capture = np.asarray(b, float).copy()
 
-    def apply(self, obs: BalanceObservation, levers: np.ndarray, b: np.ndarray) -> BalanceObservation:
-        """``obs`` as the law must see it now (``levers`` of ``obs.contacts`` in order, world)."""
+    def apply(self, obs: BalanceObservation, levers: np.ndarray, b: np.ndarray, points: Sequence[bool] = ()) -> BalanceObservation:
+        """``obs`` as the law must see it now (``levers`` and ``points`` of ``obs.contacts`` in
+        order, world; ``points``: see :func:`least_norm_change`)."""
         if self.b_capture is None or len(levers) == 0 or np.array_equal(b, self.b_capture):
             self.shift = np.zeros((len(levers), 6))  # at rest, nothing external: nothing to solve
             return obs
-        self.shift = wrench_shift(levers, b, self.b_capture)
+        self.shift = wrench_shift(levers, b, self.b_capture, points)
         return shifted_observation(obs, self.shift)
