@@ -78,14 +78,17 @@ control_modes:                  # merged when simulation.control_mode matches (a
       Compliant:
         Q:
           contact: {velocity: 3.0e4}
+      Lift: {task: {weight: 1.0e5}}
+      Settle: {base: Pause, duration: 1.0}
       Shift:
         base: MetaTasks
         tasks:
           com: {type: com, above: [FrontRightFoot, RearLeftFoot, RearRightFoot], weight: 1.0e4, stiffness: 10.0,
-                completion: {timeout: 2.0}}
+                completion: {timeout: 1.5}}
       Sequence:
         transitions:
-          - [Wait, OK, Shift, Auto]
+          - [Wait, OK, Settle, Auto]
+          - [Settle, OK, Shift, Auto]
           - [Shift, OK, Lift, Auto]
           - [Lift, OK, Dwell, Auto]
           - [Dwell, OK, Land, Auto]
