@@ -77,8 +77,10 @@ control_modes:                  # merged when simulation.control_mode matches (a
     states:
       Compliant:
         Q:
+          com: {angular_velocity: [3000.0, 3000.0, 3.0e4]}
           contact: {velocity: 3.0e4}
       Lift: {task: {weight: 1.0e5}}
+      Land: {task: {stiffness: 100.0}}
       Settle: {base: Pause, duration: 1.0}
       Shift:
         base: MetaTasks
