@@ -5,9 +5,11 @@
 # lift the front-left foot (RemoveContact), balance on three, put it back (AddContact).
 #   fsm-balance run configs/quadruped_standing.yaml
 #   fsm-balance run configs/quadruped_standing.yaml --set states.Balance.base=Stand   # servo-only stance
-# Measured (16 s, position mode): no fall; CoM peaks 103 / 70 / 45 mm for the three pushes (none
-# settles to 3 mm within its window); the balance captures 4, then 3, then 4 feet. The servo-only
-# stance falls at the +x push. Torque mode survives the +x push and falls after the +y one.
+# Measured (16 s, position mode): no fall; CoM peaks 101 / 70 / 45 mm for the three pushes (none
+# settles to 3 mm within its window); the balance captures 4, then 3 (8.71 s), then 4 feet (12.49 s).
+# The feet slide on the 6 cm pads in the pushes: the rear feet step off theirs onto the floor at
+# 3.55 s (the +x push), the front ones at 8.7 s (the lift). The servo-only stance falls at the +x
+# push. Torque mode: see the control_modes section at the end.
 robot: go2
 timestep: 0.005                 # [s] control period
 simulation:
@@ -74,13 +76,32 @@ transitions:
   - [Stand, OK, Together, Auto]
 control_modes:                  # merged when simulation.control_mode matches (after robots:, before --set)
   torque:
+    # fsm-balance run configs/quadruped_standing.yaml --set simulation.control_mode=torque
+    # Measured (16 s, one run): no fall, no QP failure; CoM peaks 74 / 68 / 23 mm (+x / +y / yaw);
+    # the balance captures 4, then 3 (9.50 s), then 4 feet (15.65 s); lifted ticks 101 / 91 / 85 / 145
+    # (FL / FR / RL / RR); no foot leaves its pad. Without this section it falls at 6.1 s, after the +y
+    # push. The servo-only stance (--set states.Balance.base=Stand) in torque mode: the +x push
+    # topples it (the QP fails at 3.61 s, CoM 274 mm off), without the +x push the +y push does
+    # (falls at 5.79 s), and with the yaw push alone its QP fails 35 ms into the push (7.135 s).
+    # Past 16 s the trunk keeps yawing (~0.01 rad/s) and the right front foot walks off its pad at ~17 s.
     states:
       Compliant:
         Q:
+          # yaw rate 3e4 (roll, pitch 3000): the 30 N.m yaw push slid both front feet off their
+          # pads (peak 155 mm) with the default 3000
           com: {angular_velocity: [3000.0, 3000.0, 3.0e4]}
+          # the foot-velocity weight: with 1e5 the foot velocity gain is ~sqrt(1e5 / P) = 316 1/s,
+          # x 5 ms = 1.6 > 1, and the stance chatters at the control rate's Nyquist frequency
+          # (100 Hz, +-12 N per foot, the hips at +-11 N.m of their 23.7), so a push saturates them.
+          # 3e4 and 1e4 both stop it (as do P 3 or lqr: discrete).
           contact: {velocity: 3.0e4}
-      Lift: {task: {weight: 1.0e5}}
-      Land: {task: {stiffness: 100.0}}
+      Lift: {task: {weight: 1.0e5}}   # 1e4 equals the balance's contact task: the unload never ends in 5 s
+      Land: {task: {stiffness: 100.0}}   # 400: the light foot bounces on its pad and the approach never ends
+      # the FL foot's load goes to its diagonal neighbours: with the CoM on the FR-RL diagonal, FL
+      # and RR unload together and the trunk tips about that diagonal. The CoM first moves over the
+      # three remaining feet (position mode is left 68 mm behind the feet by the +x push, which is
+      # why its lift needs no shift). Settle: the sequence waits out the yaw push (the Wait ends
+      # at 6.5 s; with a 0.1 s Settle the yaw peak is 54 mm and the right front foot leaves its pad at 12.5 s).
       Settle: {base: Pause, duration: 1.0}
       Shift:
         base: MetaTasks

@@ -84,3 +84,16 @@ def test_the_owner_sees_the_wrenches_less_the_shift_and_nothing_at_rest() -> Non
     moving = ff.apply(obs, LEVERS, equilibrium_rhs(MASS, np.array([0.3, 0.0, 0.0])))
     np.testing.assert_allclose([np.concatenate([c.force, c.moment]) for c in moving.contacts], measured - ff.shift, atol=1e-12)
     assert np.abs(ff.shift).max() > 1.0
+
+
+def test_point_contacts_are_shifted_by_forces_only() -> None:
+    """Four point feet (a quadruped): the shift keeps the equilibrium with no moment on any foot
+    (the reduced model has Ktp = 0 there and rejects a moment reference)."""
+    feet = np.array([[0.19, 0.14, -0.3], [0.19, -0.14, -0.3], [-0.19, 0.14, -0.3], [-0.19, -0.14, -0.3]])  # [m]
+    b0 = equilibrium_rhs(15.0, np.zeros(3))
+    b = equilibrium_rhs(15.0, np.array([0.3, -0.2, 0.0]))
+    shift = wrench_shift(feet, b, b0, points=[True] * 4)
+    np.testing.assert_array_equal(shift[:, 3:], 0.0)
+    np.testing.assert_allclose(equilibrium_matrix(feet) @ shift.ravel(), b - b0, atol=1e-9)
+    free = wrench_shift(feet, b, b0)
+    assert np.abs(free[:, 3:]).max() > 1e-6  # without the flags the least-norm change uses moments
