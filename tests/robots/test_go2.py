@@ -133,3 +133,15 @@ def test_quadruped_contact_sequence(tmp_path: Path) -> None:
     assert s["states_visited"][-3:] == ["Lift", "Dwell", "Land"]
     assert s["extra"]["balance"]["captures"] == 3
     assert sorted(s["extra"]["balance"]["contacts"]) == sorted(FEET)
+
+
+@requires_go2
+@pytest.mark.slow
+def test_quadruped_contact_sequence_torque_mode(tmp_path: Path) -> None:
+    """Torque mode (the config's control_modes section): the three pushes, then the CoM shift over
+    three feet, the lift and the landing, without a fall or a QP failure (without the section the
+    stance chatters at 100 Hz and falls after the +y push)."""
+    s = _run(tmp_path, ROOT / "configs/quadruped_standing.yaml", 16.0, "simulation.control_mode=torque")
+    assert s["fell"] is False and s["qp_failures"] == 0 and s["pushes"] == 3
+    assert s["states_visited"][-5:] == ["Settle", "Shift", "Lift", "Dwell", "Land"]
+    assert sorted(s["extra"]["balance"]["contacts"]) == sorted(FEET)
