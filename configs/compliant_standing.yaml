@@ -119,9 +119,14 @@ robots:
     # controller survives +x 104, -x 104, +y 169 N (falls at 110 / 110 / 176): in x both hold to
     # the same push, the controller with a smaller peak (72 against 90 mm at +x 104 N).
     # This sequence: the controller stands (native = PlaCo; peaks 63 / 61 / 107 mm, the right sole
-    # lifts for 0.9 s in the +y push); HalfSitting alone falls at the -x push. In torque mode the
-    # JVRC-1 torque tuning falls at the first push (not tuned for the G1).
+    # lifts for 0.9 s in the +y push); HalfSitting alone falls at the -x push. Torque mode, with the
+    # G1's own section below: stands, peaks 73 / 81 / 99 mm, the right sole lifted 122 ticks (none settles).
     perturbations:
       - {at: 3.0, body: torso_link, force: [100.0, 0.0, 0.0], duration: 0.1}
       - {at: 6.0, body: torso_link, force: [-100.0, 0.0, 0.0], duration: 0.1}
       - {at: 9.0, body: torso_link, force: [0.0, 160.0, 0.0], duration: 0.1}
+    control_modes:                # the G1's own torque-mode tuning, over control_modes.torque above
+      torque:
+        # With the JVRC-1 torque tuning the G1 chatters at 100 Hz at rest (~89 N tick to tick) and falls
+        # at the first push; the discrete gain (eq. 5.10-5.13, the 5 ms period known) removes the chatter.
+        states: {Compliant: {lqr: discrete}}

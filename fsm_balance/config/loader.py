@@ -2,7 +2,8 @@
 
 Order: parse with line marks, apply ``--set dotted.path=value`` overrides, merge the
 ``robots: {<robot>: {...}}`` section of the selected robot and the ``control_modes: {<mode>: {...}}``
-section of the selected control mode (then the overrides again), read the robot
+section of the selected control mode (a robot section may carry its own ``control_modes``: deep-merged
+into the scenario's first, so a per-robot, per-mode key wins; then the overrides again), read the robot
 module and the plugin folders (``StatesPaths``, ``TasksPaths``, relative to the YAML file),
 then build every section strictly against the names they may refer to (robot surfaces,
 bodies, joints, environment surfaces, states, task types). Any error names file:line.
@@ -95,8 +96,9 @@ def _merge_section(tree: MarkedMap, key_name: str, selected: str, known: Iterabl
         section = sections[selected]
         if not isinstance(section, MarkedMap):
             raise TypeMismatchError("expected a mapping of scenario keys", mark=sections.mark_of(selected), path=f"{key_name}.{selected}")
+        allowed = ("control_modes",) if key_name == "robots" else ()  # a robot's own per-mode sections
         for forbidden in SECTION_SELECTORS:
-            if forbidden in section:
+            if forbidden in section and forbidden not in allowed:
                 raise ConfigError(f"a {key_name} section cannot set '{forbidden}'", mark=section.mark_of(forbidden), path=f"{key_name}.{selected}.{forbidden}")
         merged = deep_merge(merged, section)
         for assignment in overrides:  # command-line overrides apply last

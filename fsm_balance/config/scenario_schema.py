@@ -32,10 +32,14 @@ def scenario_schema(*, robot: str | None = None, states_paths: Iterable[Path] = 
     section["properties"] = {k: v for k, v in section["properties"].items() if k not in SECTION_SELECTORS}
     props = top["properties"]
     robots = sorted(available_robots())
-    props["robots"] = {"type": "object", "propertyNames": {"enum": robots}, "additionalProperties": section,
+    writer.defs["ModeSection"] = section
+    modes = {"type": "object", "propertyNames": {"enum": list(CONTROL_MODES)}, "additionalProperties": {"$ref": "#/$defs/ModeSection"},
+             "description": "per-control-mode sections, deep-merged when simulation.control_mode matches"}
+    writer.defs["RobotSection"] = {**section, "properties": {**section["properties"], "control_modes": {
+        **modes, "description": "this robot's per-control-mode sections (they win over the scenario's own)"}}}
+    props["robots"] = {"type": "object", "propertyNames": {"enum": robots}, "additionalProperties": {"$ref": "#/$defs/RobotSection"},
                        "description": "per-robot sections, deep-merged when the run's robot matches"}
-    props["control_modes"] = {"type": "object", "propertyNames": {"enum": list(CONTROL_MODES)}, "additionalProperties": section,
-                              "description": "per-control-mode sections, deep-merged when simulation.control_mode matches"}
+    props["control_modes"] = modes
     return {"$schema": DRAFT, "title": "fsm_balance scenario", **top, "$defs": writer.defs}
 
 

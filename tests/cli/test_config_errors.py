@@ -102,6 +102,22 @@ def test_control_mode_sections_merge_for_the_selected_mode(tmp_path: Path) -> No
     assert proc.returncode == 2 and "did you mean 'torque'" in proc.stderr
 
 
+def test_a_robot_section_carries_its_own_control_mode_sections(tmp_path: Path) -> None:
+    """robots.<robot>.control_modes.<mode>: that robot in that mode only, over the scenario's own section."""
+    from fsm_balance.config.loader import load_scenario
+
+    cfg = tmp_path / "robot_modes.yaml"
+    cfg.write_text(GOOD + "control_modes:\n  torque:\n    states: {Wait: {duration: 4.0}}\n"
+                   "robots:\n  talos:\n    states: {Wait: {duration: 2.0}}\n    control_modes:\n      torque:\n"
+                   "        states: {Wait: {duration: 5.0}}\n")
+    duration = {(robot, mode): load_scenario(cfg, [f"robot={robot}", f"simulation.control_mode={mode}"]).library.definition("Wait").config.duration
+                for robot in ("jvrc1", "talos") for mode in ("position", "torque")}
+    assert duration == {("jvrc1", "position"): 1.0, ("jvrc1", "torque"): 4.0, ("talos", "position"): 2.0, ("talos", "torque"): 5.0}
+    cfg.write_text(GOOD + "robots:\n  talos:\n    robots: {}\n")
+    proc = run_cli("check", str(cfg))
+    assert proc.returncode == 2 and "cannot set 'robots'" in proc.stderr
+
+
 
 @pytest.mark.parametrize(("state", "keys"), [("AddContact", {"env_surface": "floor", "force": "20.0"}), ("RemoveContact", {"force": "5.0"})])
 def test_check_catches_a_contact_state_without_force_sensor(tmp_path: Path, state: str, keys: dict[str, str]) -> None:
