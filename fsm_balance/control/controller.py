@@ -23,7 +23,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from fsm_balance.balance.component import BalanceComponent, from_scenario
+from fsm_balance.balance.component import BalanceComponent
+from fsm_balance.balance.component_selection import from_scenario
 from fsm_balance.config.loader import Scenario
 from fsm_balance.config.strict import NameContext, build
 from fsm_balance.config.yaml_io import MarkedMap
