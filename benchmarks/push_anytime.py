@@ -19,15 +19,13 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Any
 
-AXES = {"x": (1.0, 0.0, 0.0), "-x": (-1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0), "-y": (0.0, -1.0, 0.0)}
-
 
 def _times(spec: str) -> list[float]:
     """[s] push times: start:stop:step or a comma list."""
     if ":" not in spec:
         return [float(v) for v in spec.split(",")]
     start, stop, step = (float(v) for v in spec.split(":"))
-    n = int(round((stop - start) / step)) + 1
+    n = round((stop - start) / step) + 1
     return [round(start + i * step, 6) for i in range(n)]
 
 
@@ -59,11 +57,11 @@ def push_run(job: tuple[str, list[str], float, str, float, str, float]) -> dict[
     """One run with a single push; its outcome (the module docstring)."""
     os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
     from fsm_balance.config.loader import load_scenario
+    from fsm_balance.control.compare import parse_direction, push_override
     from fsm_balance.control.loop import run_headless
 
     config, overrides, at, direction, force, body, tail = job
-    f = [force * a for a in AXES[direction]]
-    push = f"perturbations=[{{at: {at}, body: {body}, force: [{f[0]}, {f[1]}, {f[2]}], duration: 0.1}}]"
+    push = push_override(body, [force * a for a in parse_direction(direction)], at, 0.1)
     s = run_headless(load_scenario(Path(config), overrides + [push]), at + tail).to_json()
     rec = s["push_recovery"][0] if s["push_recovery"] else {}
     return {"at": at, "dir": direction, "fell": s["fell"], "status": s["status"], "sim_time": s["sim_time"],

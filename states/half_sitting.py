@@ -45,7 +45,8 @@ class HalfSitting(PostureTargetState):
         self.com_task = None
         if self.config.com is not None:
             feet = ctl.module.config.feet or list(ctl.module.surfaces)[:2]
-            mid = np.mean([placement_robot(ctl).frame_pose(s)[1] for s in feet], axis=0)
+            placed = placement_robot(ctl)
+            mid = np.mean([placed.frame_pose(s)[1] for s in feet], axis=0)
             height = self.config.com.height if self.config.com.height is not None else float(ctl.robot.com()[2])
             target = np.array([mid[0], mid[1], height])
             self.com_task = self.add_task(

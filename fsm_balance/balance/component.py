@@ -24,7 +24,6 @@ persistent component running it only hands its config over.
 from __future__ import annotations
 
 import dataclasses
-import logging
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
@@ -53,8 +52,6 @@ from fsm_balance.solver.task import Task
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
-
-log = logging.getLogger("fsm_balance.balance")
 
 
 class BalanceComponent:
