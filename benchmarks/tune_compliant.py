@@ -29,10 +29,9 @@ DEFAULT_CONFIG = REPO / "configs" / "compliant_standing.yaml"
 
 
 def _single_push(direction: str, magnitude: float, body: str, at: float = 3.0) -> str:
-    axis = {"x": 0, "y": 1, "z": 2}[direction[1]]
-    f = [0.0, 0.0, 0.0]
-    f[axis] = magnitude if direction[0] == "+" else -magnitude
-    return f"perturbations=[{{at: {at}, body: {body}, force: [{f[0]}, {f[1]}, {f[2]}], duration: 0.1}}]"
+    from fsm_balance.control.compare import parse_direction, push_override
+
+    return push_override(body, [magnitude * a for a in parse_direction(direction)], at, 0.1)
 
 
 def cmd_bound(a: argparse.Namespace) -> None:
