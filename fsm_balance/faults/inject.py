@@ -17,7 +17,7 @@ import numpy as np
 
 from fsm_balance.faults.config import FaultConfig
 from fsm_balance.sim.ft_sensors import Wrench
-from fsm_balance.sim.scene import PinocchioLayout
+from fsm_balance.sim.scene_info import PinocchioLayout
 from fsm_balance.sim.simulator import SimState
 
 

@@ -13,7 +13,7 @@ _EXPORTS = {
     "EnvironmentConfig": "config", "FallConfig": "config", "FloorConfig": "config", "ObjectConfig": "config",
     "PadConfig": "config", "PerturbationConfig": "config", "SimulationConfig": "config",
     "environment_surfaces": "config",
-    "SceneInfo": "scene", "build_scene": "scene",
+    "SceneInfo": "scene_info", "build_scene": "scene",
     "ImuReading": "simulator", "PadState": "simulator", "PushRecord": "simulator", "SimHealth": "simulator",
     "Simulator": "simulator", "SimState": "simulator", "Wrench": "simulator",
 }

@@ -22,7 +22,7 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 
-from fsm_balance.sim.scene import ForceSensorInfo
+from fsm_balance.sim.scene_info import ForceSensorInfo
 
 _P1 = np.array([1, 2, 0])  # cross product component permutations: (a × b)_i = a_P1 b_P2 − a_P2 b_P1
 _P2 = np.array([2, 0, 1])

@@ -25,31 +25,34 @@ What is built and why:
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass, field
 
 import mujoco
 import numpy as np
 
 from fsm_balance.errors import RobotModuleError, SimulationError
 from fsm_balance.robot.module import RobotModule, Surface, rpy_to_matrix
-from fsm_balance.sim.meshes import mujoco_mesh_file, parse_visuals
 from fsm_balance.sim.config import (
     FLOOR_SURFACE,
     EnvironmentConfig,
     ObjectConfig,
     PadConfig,
     SimulationConfig,
-    environment_surfaces,
+)
+from fsm_balance.sim.meshes import mujoco_mesh_file, parse_visuals
+from fsm_balance.sim.scene_info import (
+    FREEJOINT_NAME,
+    IMU_SITE,
+    PAD_JOINT_AXES,
+    PinocchioLayout,
+    SceneInfo,
+    scene_info,
 )
 
 ROBOT_CONTYPE, ROBOT_CONAFFINITY = 1, 0
 ENV_CONTYPE, ENV_CONAFFINITY = 0, 1
 ROBOT_GEOM_THICKNESS = 0.01  # [m] depth of the sole/palm collision boxes, diameter of a point surface's sphere
 FLOOR_PAD_MARGIN = 0.03  # [m] a foot pad exceeds the sole rectangle by this on each side
-PAD_JOINT_AXES = ("x", "y", "z")
-FREEJOINT_NAME = "root_freejoint"
 VISUAL_GROUP = 2  # MuJoCo geom group of the display meshes
-IMU_SITE = "imu"
 
 _INTEGRATORS = {
     "implicitfast": mujoco.mjtIntegrator.mjINT_IMPLICITFAST,
@@ -58,113 +61,6 @@ _INTEGRATORS = {
     "Euler": mujoco.mjtIntegrator.mjINT_EULER,
 }
 
-
-@dataclass(frozen=True)
-class PinocchioLayout:
-    """Where each QP joint sits in pinocchio's q and v (free-flyer first: nq = 7 + ..., nv = 6 + ...)."""
-
-    joint_names: list[str]  # QP joints in pinocchio order
-    idx_q: np.ndarray  # (n,) first q index of each joint
-    idx_v: np.ndarray  # (n,) v index of each joint
-    nq_joint: np.ndarray  # (n,) 1 (revolute/prismatic) or 2 (continuous: cos, sin)
-    nq: int
-    nv: int
-
-
-def pinocchio_layout(module: RobotModule) -> PinocchioLayout:
-    """The q/v layout of the QP model (``module.qp_urdf_text()`` + free-flyer), as pinocchio builds it."""
-    import pinocchio as pin
-
-    model = pin.buildModelFromXML(module.qp_urdf_text(), pin.JointModelFreeFlyer())
-    names, iq, iv, nqj = [], [], [], []
-    for jid in range(2, model.njoints):
-        if model.nvs[jid] != 1:
-            raise RobotModuleError(f"robot '{module.name}': joint '{model.names[jid]}' has {model.nvs[jid]} dofs; only 1-dof joints are supported")
-        names.append(model.names[jid])
-        iq.append(model.idx_qs[jid])
-        iv.append(model.idx_vs[jid])
-        nqj.append(model.nqs[jid])
-    return PinocchioLayout(names, np.array(iq, int), np.array(iv, int), np.array(nqj, int), model.nq, model.nv)
-
-
-@dataclass(frozen=True)
-class JointMap:
-    """One robot joint in MuJoCo: qpos/qvel addresses, actuator (-1: none), mimic (leader, mult, offset)."""
-
-    name: str
-    qpos_adr: int
-    dof_adr: int
-    actuator: int
-    mimic: tuple[str, float, float] | None
-
-
-@dataclass(frozen=True)
-class ForceSensorInfo:
-    """An F/T sensor: its surface, sensordata addresses, site, body and the body's subtree."""
-
-    name: str
-    surface: str
-    force_adr: int
-    torque_adr: int
-    site_id: int
-    body_id: int
-    subtree: np.ndarray  # body ids of the sensor body and its descendants
-
-
-@dataclass(frozen=True)
-class ImuInfo:
-    site_id: int
-    gyro_adr: int
-    acc_adr: int
-    quat_adr: int
-
-
-@dataclass(frozen=True)
-class PadInfo:
-    """A compliant pad: body, its 6 joints (slide x, y, z, hinge x, y, z) and gains per joint."""
-
-    name: str
-    support: str  # "floor" or the object's name
-    under: str | None  # the robot surface it was placed under (floor pads)
-    body_id: int
-    geom_id: int
-    qpos_adr: np.ndarray  # (6,)
-    dof_adr: np.ndarray  # (6,)
-    stiffness: np.ndarray  # (6,) [N/m x3, N.m/rad x3]
-    damping: np.ndarray  # (6,) [N.s/m x3, N.m.s/rad x3]
-    rest_rotation: np.ndarray  # (3, 3) world <- rest frame
-    rest_position: np.ndarray  # (3,) [m] world, top-face centre at rest
-
-
-@dataclass
-class SceneInfo:
-    """Everything the simulator needs to read/write the compiled model by name."""
-
-    root_body: str
-    root_body_id: int
-    free_qpos_adr: int
-    free_dof_adr: int
-    joints: dict[str, JointMap]
-    layout: PinocchioLayout
-    pin_qpos_adr: np.ndarray  # (n,) MuJoCo qpos address of each QP joint, pinocchio order
-    pin_dof_adr: np.ndarray  # (n,) MuJoCo dof address of each QP joint, pinocchio order
-    pin_actuator: np.ndarray  # (n,) actuator id of each QP joint, pinocchio order
-    held_joints: list[str]  # actuated joints outside the QP (locked), servoed at their reference
-    held_actuator: np.ndarray
-    held_reference: np.ndarray  # [rad] their reference (half-sitting)
-    kp: np.ndarray  # (nu,) [N.m/rad] servo stiffness per actuator
-    kv: np.ndarray  # (nu,) [N.m.s/rad] servo damping per actuator
-    surface_sites: dict[str, int]
-    surface_geoms: dict[str, int]
-    force_sensors: dict[str, ForceSensorInfo]
-    imu: ImuInfo | None
-    robot_body_ids: np.ndarray
-    env_geom_ids: np.ndarray
-    pads: dict[str, PadInfo]
-    env_surfaces: dict[str, tuple[np.ndarray, np.ndarray, tuple[float, float]]]
-    floor_z: float
-    control_mode: str
-    mimic_rows: list[tuple[int, int, float, float]] = field(default_factory=list)  # (qpos follower, qpos leader, mult, offset)
 
 
 def _mat_to_quat(R: np.ndarray) -> np.ndarray:
@@ -422,7 +318,7 @@ def build_scene(
     pad_under: dict[str, str] = {}
     if pad_cfg is not None:
         model = _compile(spec, "robot scene")
-        info = _scene_info(module, model, root_link, simulation_cfg, environment_cfg, floor_z, {})
+        info = scene_info(module, model, root_link, simulation_cfg, environment_cfg, floor_z, {})
         data = mujoco.MjData(model)
         data.qpos[:] = qpos_from_pinocchio(model, info, q0)
         mujoco.mj_kinematics(model, data)
@@ -438,121 +334,4 @@ def build_scene(
             _add_pad(spec, spec.worldbody, name, pad_cfg, p, R_pad, size_xy, floor.friction, solref)
             pad_under[name] = foot
     model = _compile(spec, "scene")
-    return model, _scene_info(module, model, root_link, simulation_cfg, environment_cfg, floor_z, pad_under)
-
-
-def _scene_info(
-    module: RobotModule,
-    model: mujoco.MjModel,
-    root_link: str,
-    sim: SimulationConfig,
-    env: EnvironmentConfig,
-    floor_z: float,
-    pad_under: dict[str, str],
-) -> SceneInfo:
-    def jid(name: str) -> int:
-        return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name)
-
-    def bid(name: str) -> int:
-        return mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, name)
-
-    mimic: dict[int, tuple[int, float, float]] = {}
-    for e in range(model.neq):
-        if model.eq_type[e] == mujoco.mjtEq.mjEQ_JOINT:
-            mimic[int(model.eq_obj1id[e])] = (int(model.eq_obj2id[e]), float(model.eq_data[e][1]), float(model.eq_data[e][0]))
-    joints: dict[str, JointMap] = {}
-    for name in module.actuated_joints:
-        j = jid(name)
-        if j < 0:
-            raise RobotModuleError(f"robot '{module.name}': joint '{name}' is missing from the MuJoCo model")
-        act = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, name)
-        mm = mimic.get(j)
-        joints[name] = JointMap(
-            name, int(model.jnt_qposadr[j]), int(model.jnt_dofadr[j]), act,
-            (model.joint(mm[0]).name, mm[1], mm[2]) if mm is not None else None,
-        )
-    mimic_rows = [
-        (int(model.jnt_qposadr[f]), int(model.jnt_qposadr[lead]), mult, off) for f, (lead, mult, off) in mimic.items()
-    ]
-    layout = pinocchio_layout(module)
-    missing = [n for n in layout.joint_names if n not in joints]
-    if missing:
-        raise RobotModuleError(f"robot '{module.name}': QP joints {missing} are not movable joints of the URDF")
-    nonact = [n for n in layout.joint_names if joints[n].actuator < 0]
-    if nonact:
-        raise RobotModuleError(f"robot '{module.name}': QP joints {nonact} are mimic joints; lock them or their leader")
-    qp = set(layout.joint_names)
-    held = [n for n in module.actuated_joints if n not in qp and joints[n].actuator >= 0]
-    root_id = bid(root_link)
-    free = jid(FREEJOINT_NAME)
-
-    surface_sites = {s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in module.surfaces}
-    surface_geoms = {s: mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_geom") for s in module.surfaces}
-    robot_bodies = np.array([b for b in range(model.nbody) if _is_descendant(model, b, root_id)], int)
-    force_sensors = {}
-    for fname, fs in module.config.force_sensors.items():
-        sid = surface_sites[fs.surface]
-        body = int(model.site_bodyid[sid])
-        f_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{fname}_force")
-        t_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{fname}_torque")
-        subtree = np.array([b for b in robot_bodies if _is_descendant(model, b, body)], int)
-        force_sensors[fname] = ForceSensorInfo(
-            fname, fs.surface, int(model.sensor_adr[f_id]), int(model.sensor_adr[t_id]), sid, body, subtree
-        )
-    imu = None
-    imu_site = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, IMU_SITE)
-    if imu_site >= 0:
-        adr = {k: int(model.sensor_adr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SENSOR, f"{IMU_SITE}_{k}")])
-               for k in ("gyro", "acc", "quat")}
-        imu = ImuInfo(imu_site, adr["gyro"], adr["acc"], adr["quat"])
-
-    pads: dict[str, PadInfo] = {}
-    pad_sources: dict[str, tuple[str, PadConfig]] = {}
-    if env.floor.pad() is not None:
-        for name in pad_under:
-            pad_sources[name] = (FLOOR_SURFACE, env.floor.pad())  # type: ignore[assignment]
-    for oname, obj in env.objects.items():
-        if obj.pad is not None:
-            pad_sources[f"{oname}Pad"] = (oname, obj.pad)
-    data = mujoco.MjData(model)
-    mujoco.mj_kinematics(model, data)
-    for name, (support, cfg) in pad_sources.items():
-        b = bid(name)
-        jids = [jid(f"{name}_{kind}_{ax}") for kind in ("slide", "hinge") for ax in PAD_JOINT_AXES]
-        k_lin, d_lin, k_ang, d_ang = cfg.stiffness_damping()
-        pads[name] = PadInfo(
-            name, support, pad_under.get(name), b, mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{name}_geom"),
-            np.array([model.jnt_qposadr[j] for j in jids], int), np.array([model.jnt_dofadr[j] for j in jids], int),
-            np.concatenate([k_lin, k_ang]), np.concatenate([d_lin, d_ang]),
-            data.xmat[b].reshape(3, 3).copy(), data.xpos[b].copy(),
-        )
-    robot_set = set(robot_bodies.tolist())
-    env_geoms = np.array([g for g in range(model.ngeom) if int(model.geom_bodyid[g]) not in robot_set], int)
-
-    servo = module.config.servo
-    kp, kv = np.zeros(model.nu), np.zeros(model.nu)
-    for a in range(model.nu):
-        gains = servo.per_joint.get(model.actuator(a).name)
-        kp[a], kv[a] = (gains.kp, gains.kv) if gains is not None else (servo.kp, servo.kv)
-    return SceneInfo(
-        root_body=root_link, root_body_id=root_id,
-        free_qpos_adr=int(model.jnt_qposadr[free]), free_dof_adr=int(model.jnt_dofadr[free]),
-        joints=joints, layout=layout,
-        pin_qpos_adr=np.array([joints[n].qpos_adr for n in layout.joint_names], int),
-        pin_dof_adr=np.array([joints[n].dof_adr for n in layout.joint_names], int),
-        pin_actuator=np.array([joints[n].actuator for n in layout.joint_names], int),
-        held_joints=held, held_actuator=np.array([joints[n].actuator for n in held], int),
-        held_reference=np.array([module.half_sitting[n] for n in held], float),
-        kp=kp, kv=kv, surface_sites=surface_sites, surface_geoms=surface_geoms,
-        force_sensors=force_sensors, imu=imu, robot_body_ids=robot_bodies, env_geom_ids=env_geoms,
-        pads=pads, env_surfaces=environment_surfaces(env), floor_z=floor_z,
-        control_mode=sim.control_mode, mimic_rows=mimic_rows,
-    )
-
-
-def _is_descendant(model: mujoco.MjModel, body: int, ancestor: int) -> bool:
-    while body > 0:
-        if body == ancestor:
-            return True
-        body = int(model.body_parentid[body])
-    return ancestor == 0
+    return model, scene_info(module, model, root_link, simulation_cfg, environment_cfg, floor_z, pad_under)
