@@ -2,7 +2,7 @@
 while moving", the palm contact time, the standing-still fall).
 
     python benchmarks/state_errors.py configs/hand_on_table.yaml 21
-    python benchmarks/state_errors.py configs/hand_on_table.yaml 21 states.Compliant.external_wrenches=true
+    python benchmarks/state_errors.py configs/hand_on_table.yaml 21 states.Compliant.external_wrenches=normal
     python benchmarks/state_errors.py configs/hand_on_table.yaml 200 --every 10   # standing still: a line every 10 s
 
 Prints when each state starts, the contact events, the largest real-CoM error to ``ctl.com_reference``

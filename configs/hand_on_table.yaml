@@ -117,6 +117,10 @@ states:
     # contact tasks' weight) anchors it: u stays ~0 at rest, no drift over 100 s.
     com_task: {weight: 1.0e4}
     base_task: {weight: 1.0e4}
+    # The table's push-back on the palm during Touch as a known external wrench (its normal force; the
+    # tangential part is the robot's own bracing): Touch's CoM error 17.4 -> 12.5 mm, the push peak
+    # 13.7 -> 11.1 mm (benchmarks/README.md, "The balance under every state").
+    external_wrenches: normal
     duration: 6.0               # [s] then the FSM is complete (the balance keeps running; headless runs stop 3 s later)
   Rigid:                        # rigid-contact baseline (feet only: the hand stays in the QP as a rigid contact)
     base: RigidStabilizer
@@ -160,9 +164,10 @@ robots:
           hand: {offset_rotation: [0.0, 0.0, -0.5]}
   g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
     # Measured (native = PlaCo): the palm lands at 14.9 s and holds ~44 N; the 3-contact balance
-    # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 8.6 mm, settled to 3 mm in
-    # 0.3 s; NoBalance: 10.1 mm, a 5 mm offset left. The palm tips onto its edge as on JVRC-1.
-    # Single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N with a 0.33 m
+    # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 7.1 mm, settled to 3 mm in
+    # 0.25 s (8.7 mm without the touch's external wrench); NoBalance: 10.1 mm, a 5 mm offset left. The
+    # palm tips onto its edge as on JVRC-1. Measured before the external wrench:
+    # single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N with a 0.33 m
     # excursion (falls at 128), NoBalance 146 N (falls at 156). At 104 N the controller peaks at
     # 35 mm and settles in 0.9 s, NoBalance peaks at 37 mm, unsettled. Both lift the palm off the
     # table above ~100 N.

@@ -46,7 +46,7 @@ from fsm_balance.balance.estimation import BalanceEstimation, approach_key, surf
 from fsm_balance.balance.estimation_telemetry import register_estimation, summarize
 from fsm_balance.balance.observation import BalanceObservation
 from fsm_balance.balance.predicted_wrench import PredictedWrenchLimits
-from fsm_balance.balance.wrench_feedforward import ExternalWrench, WrenchFeedforward, equilibrium_rhs
+from fsm_balance.balance.wrench_feedforward import ExternalWrench, WrenchFeedforward, equilibrium_rhs, touch_wrench
 from fsm_balance.errors import ConfigError
 from fsm_balance.solver.task import Task
 
@@ -293,7 +293,7 @@ class BalanceComponent:
         """A state is about to make ``surface`` touch (AddContact, mc_rtc's stabilizer external
         wrenches): until it is balanced, its measured wrench less the reading taken now (the
         free-air reading: the weight of what lies beyond the sensor) is a known external wrench."""
-        if self.config.external_wrenches and ctl.measured_wrench(surface) is not None:
+        if self.config.external_wrenches != "none" and ctl.measured_wrench(surface) is not None:
             self.externals[surface] = self.world_wrench(ctl, surface)
 
     def remove_external(self, surface: str) -> None:
@@ -301,7 +301,7 @@ class BalanceComponent:
 
     def _external(self, ctl: Controller, obs: BalanceObservation) -> list[ExternalWrench]:
         """The registered external surfaces not balanced yet: their tared measured wrenches, world,
-        with their levers from the CoM."""
+        with their levers from the CoM ("normal": the force along the surface normal, no moment)."""
         if self.config.reference_wrenches != "trajectory" or not self.externals:
             return []
         com = ctl.real.com()
@@ -309,7 +309,8 @@ class BalanceComponent:
         for s, (f0, t0) in self.externals.items():
             if s not in obs.surfaces:
                 f, t = self.world_wrench(ctl, s)
-                out.append((ctl.real.frame_pose(s)[1] - com, f - f0, t - t0))
+                R, p = ctl.real.frame_pose(s)
+                out.append((p - com, *touch_wrench(f - f0, t - t0, R[:, 2], self.config.external_wrenches)))
         return out
 
     def _equilibrium(self, obs: BalanceObservation) -> np.ndarray:

@@ -47,7 +47,11 @@ class CompliantBalanceConfig(StateConfig, CompliantLawConfig):
     # "trajectory" follows the equilibrium of the moving reference (its c̈*) and of the sensed
     # contacts outside the balanced set (an AddContact approach); "capture": fixed at the capture
     reference_wrenches: Literal["trajectory", "capture"] = "trajectory"
-    # an AddContact touch as a known external wrench until it is balanced (with "trajectory"). Off by
-    # default: on hand_on_table the feet then unload as the palm loads, the palm is captured at
-    # 123 N instead of 104 N, its CoP creeps to the palm's edge within 25 s and the robot falls at 46 s
-    external_wrenches: bool = False
+    # an AddContact touch as a known external wrench until it is balanced (with "trajectory"):
+    # "none"; "normal": its force along the touching surface's normal, applied at the surface origin
+    # (the environment's push-back); "wrench": its whole measured wrench. The tangential force and the
+    # moment of a touch are mostly the robot's own doing (the palm braced against the table), and
+    # feeding them forward closes a loop on that internal force: on hand_on_table "wrench" grows the
+    # palm's backward force to -40 N (friction 0.33) and walks its CoP towards the edge, "normal"
+    # holds it at -13 N (0.14) (benchmarks/README.md, "The balance under every state")
+    external_wrenches: Literal["none", "normal", "wrench"] = "none"

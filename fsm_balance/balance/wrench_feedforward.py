@@ -32,6 +32,20 @@ from fsm_balance.mechanics import GRAVITY
 ExternalWrench = tuple[np.ndarray, np.ndarray, np.ndarray]  # (lever CoM -> origin [m], force [N], moment [N.m]), world
 
 
+def touch_wrench(force: np.ndarray, moment: np.ndarray, normal: np.ndarray, mode: str) -> tuple[np.ndarray, np.ndarray]:
+    """What of a touching surface's tared measured wrench (force [N], moment [N.m] about its origin,
+    world) is fed forward as an external wrench: ``"wrench"`` all of it; ``"normal"`` the force along
+    the surface's unit ``normal`` (world) and no moment, the environment's push-back. A touch's
+    tangential force and moment are mostly the robot's own bracing against the surface; fed forward,
+    the balanced contacts take the opposite, which braces harder (a loop on an internal force)."""
+    if mode == "wrench":
+        return np.asarray(force, float), np.asarray(moment, float)
+    if mode == "normal":
+        n = np.asarray(normal, float)
+        return float(n @ force) * n, np.zeros(3)
+    raise ValueError(f"external wrench mode {mode!r}; valid options: 'normal', 'wrench'")
+
+
 def _skew(v: np.ndarray) -> np.ndarray:
     return np.array([[0.0, -v[2], v[1]], [v[2], 0.0, -v[0]], [-v[1], v[0], 0.0]])
 

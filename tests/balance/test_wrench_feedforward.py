@@ -5,12 +5,14 @@ reference untouched."""
 from __future__ import annotations
 
 import numpy as np
+import pytest
 
 from fsm_balance.balance.observation import BalanceObservation, ContactObservation
 from fsm_balance.balance.wrench_feedforward import (
     WrenchFeedforward,
     equilibrium_matrix,
     equilibrium_rhs,
+    touch_wrench,
     wrench_shift,
 )
 from fsm_balance.mechanics import GRAVITY
@@ -97,3 +99,18 @@ def test_point_contacts_are_shifted_by_forces_only() -> None:
     np.testing.assert_allclose(equilibrium_matrix(feet) @ shift.ravel(), b - b0, atol=1e-9)
     free = wrench_shift(feet, b, b0)
     assert np.abs(free[:, 3:]).max() > 1e-6  # without the flags the least-norm change uses moments
+
+
+def test_a_touch_feeds_forward_its_normal_push_back_or_its_whole_wrench() -> None:
+    normal = np.array([0.0, np.sin(0.2), np.cos(0.2)])  # a tilted surface's normal, world
+    force, moment = np.array([-40.0, 5.0, 120.0]), np.array([0.5, -1.2, 0.1])  # [N], [N.m]
+    f, m = touch_wrench(force, moment, normal, "normal")
+    np.testing.assert_allclose(f, (normal @ force) * normal)
+    np.testing.assert_allclose(np.cross(f, normal), 0.0, atol=1e-12)  # along the normal
+    np.testing.assert_allclose(m, 0.0)
+    np.testing.assert_allclose(normal @ (force - f), 0.0, atol=1e-12)  # only the tangential part is dropped
+    f, m = touch_wrench(force, moment, normal, "wrench")
+    np.testing.assert_allclose(f, force)
+    np.testing.assert_allclose(m, moment)
+    with pytest.raises(ValueError, match="valid options"):
+        touch_wrench(force, moment, normal, "none")

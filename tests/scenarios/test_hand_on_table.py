@@ -89,7 +89,6 @@ def _talos_available() -> bool:
     return True
 
 
-@pytest.mark.skipif(not _talos_available(), reason="example-robot-data (Talos) is not installed")
 def test_push_while_the_com_is_shifted_forward() -> None:
     """The panel's default push (+x 100 N, 0.1 s) near the end of Shift, the CoM 4 cm forward: before
     the com task read the observed feet, Lift's target inherited the control feet's deflection after
@@ -99,6 +98,7 @@ def test_push_while_the_com_is_shifted_forward() -> None:
     assert r.ctl.states_visited()[:4] == ["Stand", "Shift", "Lift", "Reach"]
 
 
+@pytest.mark.skipif(not _talos_available(), reason="example-robot-data (Talos) is not installed")
 def test_talos_runs_the_same_scenario() -> None:
     """--set robot=talos: the robots.talos section supplies the body names, reach and push."""
     r = run(CONFIG, 23.0, ("robot=talos",))
