@@ -52,42 +52,48 @@ states:
   # CoM 5 cm forward first. The com task is handed to the persistent balance (its moving
   # reference, the target smoothed so the reference's acceleration does not step). Without the
   # balance (--set balance.enabled=false) the robot on its pads rocks at ~1.2 Hz with little damping
-  # under this motion (stiffness 2 was the open-loop setting). Measured with the balance (JVRC-1):
-  # real CoM within 6.0 / 3.6 / 4.2 mm of the reference in Shift / Lift / Reach. Torso and pelvis
-  # stay upright (the QP would otherwise reach with the waist, the cheapest joints for the posture task).
+  # under this motion (stiffness 2 was the open-loop setting). Torso and pelvis stay upright (the QP
+  # would otherwise reach with the waist, the cheapest joints for the posture task).
+  # Timing (issue 9: palm contact within 8 s): the hand goes up during the CoM shift (Lift then
+  # only checks it is there), Shift 5, Reach 10 [1/s^2], the hand 5 cm higher than a slow reach
+  # needs, the palm 6 cm above the table, approach at 0.05 m/s. Measured (JVRC-1): palm contact at
+  # 7.6 s (15.3 s with Shift 3, then Lift 4, Reach 3); real CoM within 8.4 / 1.5 / 7.6 / 10.3 mm of
+  # the reference in Shift / Lift / Reach / Touch. A faster shift (7-10) made 100 N +x pushes in it
+  # fall; with 5 every one survives (benchmarks/README.md).
   Shift:
     base: MetaTasks
     tasks:
-      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 3.0, completion: {eval: 0.003}}
+      com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 5.0, completion: {eval: 0.003}}
       torso: {type: orientation, body: WAIST_R_S, weight: 1000.0, stiffness: 20.0}
       pelvis: {type: orientation, body: PELVIS_S, weight: 1000.0, stiffness: 20.0}
+      hand: {type: position, surface: RightHand, position: [0.13, -0.22, 1.02], weight: 5000.0, stiffness: 4.0}
   Hold:                         # the shifted CoM and the upright torso, held while the hand moves
     base: MetaTasks
     tasks:
       com: {type: com, above: [LeftFoot, RightFoot], move_com: [0.05, 0.0, 0.0], weight: 1.0e4, stiffness: 20.0}
       torso: {type: orientation, body: WAIST_R_S, weight: 1000.0, stiffness: 20.0}
       pelvis: {type: orientation, body: PELVIS_S, weight: 1000.0, stiffness: 20.0}
-  Lift:                         # hand up in front of the table's edge (a straight path would hit it)
-    base: Hold
+  Lift:                         # hand up in front of the table's edge (a straight path would hit it;
+    base: Hold                  # from 0.97 m the fast reach's real palm sags into the table's front edge, -61 N)
     tasks:
-      hand: {type: position, surface: RightHand, position: [0.13, -0.22, 0.97], weight: 5000.0, stiffness: 4.0, completion: {eval: 0.02}}
-  Reach:                        # palm flat, 9 cm above the table centre (the real palm is ~3 cm lower:
+      hand: {type: position, surface: RightHand, position: [0.13, -0.22, 1.02], weight: 5000.0, stiffness: 12.0, completion: {eval: 0.04}}
+  Reach:                        # palm flat, 6 cm above the table centre (the real palm is ~3 cm lower:
     base: Hold                  # pad preload under the feet and the forward lean)
     tasks:
       hand:
         type: surface_transform
         surface: RightHand
         env_surface: TableTop
-        offset_translation: [0.0, 0.0, 0.09]  # [m] TableTop frame
+        offset_translation: [0.0, 0.0, 0.06]  # [m] TableTop frame
         offset_rotation: [0.0, 0.0, 0.8]      # [rad] fingers turned inwards: wrist yaw far from its limit
         weight: 5000.0
-        stiffness: 3.0
-        completion: {eval: 0.01}
+        stiffness: 10.0
+        completion: {eval: 0.02}
   Approach:
     base: AddContact
     surface: RightHand
     env_surface: TableTop
-    velocity: 0.025             # [m/s]
+    velocity: 0.05              # [m/s]
     force: 120.0                # [N] stop; the hand then settles at ~100 N (16 % of the weight)
     distance: 0.15              # [m]
     timeout: 10.0
@@ -147,9 +153,11 @@ robots:
         Table: {position: [0.40, -0.30, 0.425]}   # every arm joint >= 28 % of its range from its limits
     perturbations:
       - {at: 19.0, body: torso_2_link, force: [-130.0, 0.0, 0.0], duration: 0.1}
-    states:
-      Shift:
+    states:                     # the slow sequence (palm contact at ~15 s): without the balance the fast
+      Shift:                    # one rocks Talos off its pads (falls at 7.0 s)
         tasks:
+          com: {stiffness: 3.0}
+          hand: {weight: 0.0}   # the hand goes up in Lift, not during the shift
           torso: {body: torso_2_link}
           pelvis: {body: base_link}
       Hold:
@@ -158,10 +166,12 @@ robots:
           pelvis: {body: base_link}
       Lift:
         tasks:
-          hand: {position: [0.22, -0.38, 0.97]}
+          hand: {position: [0.22, -0.38, 0.97], stiffness: 4.0, completion: {eval: 0.02}}
       Reach:
         tasks:
-          hand: {offset_rotation: [0.0, 0.0, -0.5]}
+          hand: {offset_rotation: [0.0, 0.0, -0.5], offset_translation: [0.0, 0.0, 0.09], stiffness: 3.0, completion: {eval: 0.01}}
+      Approach:
+        velocity: 0.025
   g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
     # Measured (native = PlaCo): the palm lands at 14.9 s and holds ~44 N; the 3-contact balance
     # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 7.1 mm, settled to 3 mm in
@@ -180,6 +190,7 @@ robots:
       Shift:
         tasks:
           com: {move_com: [0.03, 0.0, 0.0]}   # [m] the soles are 0.206 m long (JVRC-1: 0.252)
+          hand: {position: [0.10, -0.24, 0.88]}
           torso: {body: torso_link}
           pelvis: {body: pelvis}
       Hold:

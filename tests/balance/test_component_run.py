@@ -13,7 +13,7 @@ import pytest
 from fsm_balance.config.loader import load_scenario
 
 ROOT = Path(__file__).resolve().parents[2]
-DURATION = 4.0  # [s] Stand (1 s), then most of Shift
+DURATION = 3.0  # [s] Stand (1 s), then most of Shift (it completes at 3.7 s)
 
 pytestmark = pytest.mark.slow
 
