@@ -4,7 +4,7 @@
     python benchmarks/soak.py --minutes 5 hand_on_table contact_sequence --json soak.json
 
 Each scenario runs through :func:`fsm_balance.control.loop.run_headless` with its ``.rrd`` log
-(in ``--log-dir``, a temporary folder by default) in a worker process (``--jobs``, default 2: the
+(in ``--log-dir``, a temporary folder by default; none with ``--no-log``) in a worker process (``--jobs``, default 2: the
 machine's cores). Reported per scenario (issue 14 §5): the ending (fall), the CoM drift [mm] (the
 horizontal distance of the CoM from where it was at the end of the first window, at the end of
 the run), the contact-force drift [N] (each contact's mean normal force, last window minus
@@ -27,6 +27,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+
+from fsm_balance.quantiles import LogHistogram
 
 if TYPE_CHECKING:  # imported in the workers only (MuJoCo)
     from fsm_balance.control.controller import Controller
@@ -67,12 +69,13 @@ class SoakResult:
 
 
 class Probe:
-    """An ``on_tick`` hook: per-tick samples of the first and last windows."""
+    """An ``on_tick`` hook: the first and last windows' tick times (a histogram: medians within
+    0.25 %) and normal-force sums, so that the probe itself does not grow while it measures memory."""
 
     def __init__(self, until: float, window: float) -> None:
         self.first_end, self.last_start = window, until - window
-        self.ticks: dict[str, list[float]] = {"first": [], "last": []}
-        self.forces: dict[str, dict[str, list[float]]] = {"first": {}, "last": {}}
+        self.ticks: dict[str, LogHistogram] = {"first": LogHistogram(), "last": LogHistogram()}
+        self.forces: dict[str, dict[str, list[float]]] = {"first": {}, "last": {}}  # [N sum, ticks] per surface
         self.rss: dict[str, int] = {}
         self.com_anchor: np.ndarray | None = None
         self.com_last: np.ndarray | None = None
@@ -82,9 +85,11 @@ class Probe:
         which = "first" if t <= self.first_end else "last" if t > self.last_start else None
         if which is None:
             return
-        self.ticks[which].append(ctl.metrics.tick_ms[-1])
+        self.ticks[which].add(ctl.metrics.tick_ms.last)
         for surface, (f, _t) in ctl.observation.wrenches.items():
-            self.forces[which].setdefault(surface, []).append(float(f[2]))
+            total = self.forces[which].setdefault(surface, [0.0, 0.0])
+            total[0] += float(f[2])
+            total[1] += 1.0
         com = ctl.real.com()[:2].copy()
         if which == "first":
             self.com_anchor = com
@@ -102,7 +107,8 @@ def fmt(value: float | None, spec: str) -> str:
     return "n/a" if value is None else format(value, spec)
 
 
-def soak_one(name: str, minutes: float, log_dir: str) -> SoakResult:
+def soak_one(name: str, minutes: float, log_dir: str | None) -> SoakResult:
+    """One scenario's soak; ``log_dir`` None: no log."""
     from fsm_balance.config.loader import load_scenario
     from fsm_balance.control.loop import run_headless
     from fsm_balance.errors import RuntimeFault
@@ -110,24 +116,24 @@ def soak_one(name: str, minutes: float, log_dir: str) -> SoakResult:
 
     until = minutes * 60.0
     probe = Probe(until, min(WINDOW, until / 6.0))
-    log = Path(log_dir) / f"{name}.rrd"
+    log = None if log_dir is None else Path(log_dir) / f"{name}.rrd"
     got = []
     try:
         run_headless(load_scenario(ROOT / "configs" / f"{name}.yaml"), until=until, on_tick=probe,
-                     recorder=Recorder(log), log_path=log, on_end=got.append)
+                     recorder=None if log is None else Recorder(log), log_path=log, on_end=got.append)
     except RuntimeFault:
         pass
     s = got[0]
-    full = probe.ticks["last"] and probe.com_last is not None
-    drift = [abs(np.mean(probe.forces["last"][k]) - np.mean(v)) for k, v in probe.forces["first"].items()
-             if probe.forces["last"].get(k)]
+    full = len(probe.ticks["last"]) > 0 and probe.com_last is not None
+    last = probe.forces["last"]
+    drift = [abs(last[k][0] / last[k][1] - v[0] / v[1]) for k, v in probe.forces["first"].items() if k in last]
     return SoakResult(
         scenario=name, status=s.status, fell=s.fell, sim_time=s.sim_time,
         com_drift_mm=float(np.linalg.norm(probe.com_last - probe.com_anchor)) * 1e3 if full else None,
         force_drift_n=float(max(drift)) if drift else None,
-        tick_median_growth_pct=growth(float(np.median(probe.ticks["first"])), float(np.median(probe.ticks["last"]))) if full else None,
+        tick_median_growth_pct=growth(probe.ticks["first"].median(), probe.ticks["last"].median()) if full else None,
         memory_growth_pct=growth(probe.rss["first"], probe.rss["last"]) if full else None,
-        log_mb=log.stat().st_size / 1e6 if log.exists() else 0.0,
+        log_mb=log.stat().st_size / 1e6 if log is not None and log.exists() else 0.0,
     )
 
 
@@ -137,6 +143,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--minutes", type=float, default=60.0, help="simulated minutes per scenario (default 60)")
     parser.add_argument("--jobs", type=int, default=2, help="worker processes (default 2)")
     parser.add_argument("--log-dir", default=None, help="where the .rrd logs go (default: a temporary folder)")
+    parser.add_argument("--no-log", action="store_true", help="run without the .rrd log")
     parser.add_argument("--json", default=None, help="also write the results here")
     parser.add_argument("--check", action="store_true", help="exit 1 when a target is missed")
     args = parser.parse_args(argv)
@@ -144,7 +151,7 @@ def main(argv: list[str] | None = None) -> int:
         parser.error("--minutes must be > 0")
     names = args.scenarios or sorted(p.stem for p in (ROOT / "configs").glob("*.yaml"))
     with tempfile.TemporaryDirectory() as tmp, ProcessPoolExecutor(max_workers=args.jobs) as pool:
-        log_dir = args.log_dir or tmp
+        log_dir = None if args.no_log else args.log_dir or tmp
         results = list(pool.map(soak_one, names, [args.minutes] * len(names), [log_dir] * len(names)))
     print(f"{'scenario':22s} {'status':28s} {'CoM mm':>7s} {'F N':>7s} {'tick %':>7s} {'mem %':>7s} {'log MB':>7s}")
     for r in results:

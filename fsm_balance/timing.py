@@ -2,7 +2,9 @@
 
 :class:`TickTimer` splits one tick into consecutive stages: :meth:`TickTimer.start` opens the
 tick, each :meth:`TickTimer.mark` closes the stage that ran since the previous mark, and
-:meth:`TickTimer.end` stores the tick's row. A stage that runs inside another one (the raw solver
+:meth:`TickTimer.end` counts the tick's stages (and its floor) into fixed-size histograms
+(:class:`fsm_balance.quantiles.LogHistogram`: medians within 0.25 %, memory independent of the
+run's length). A stage that runs inside another one (the raw solver
 call inside the QP stage) is carved out of it with :meth:`TickTimer.carve`.
 
 The raw calls are timed where they happen: :data:`SOLVER_CALL` around the daqp / PlaCo call in
@@ -27,6 +29,8 @@ from collections.abc import Callable
 from types import TracebackType
 
 import numpy as np
+
+from fsm_balance.quantiles import LogHistogram
 
 STAGES: tuple[str, ...] = (
     "observe",  # panel commands, scripted pushes, simulator observation, observer, both pinocchio updates
@@ -83,14 +87,16 @@ PHYSICS_CALL = Stopwatch()
 
 
 class TickTimer:
-    """Per-stage wall time [ms] of every tick (see the module docstring)."""
+    """Per-stage wall time [ms] of every tick, as histograms (see the module docstring)."""
 
     def __init__(self, stages: tuple[str, ...] = STAGES, clock: Callable[[], float] = _default_clock) -> None:
         self.stages = stages
         self._clock = clock  # [s]
         self._index = {name: i for i, name in enumerate(stages)}
+        self._floor = [self._index[s] for s in FLOOR_STAGES if s in self._index]
         self._row = np.zeros(len(stages))  # [s] the open tick
-        self._rows: list[np.ndarray] = []  # [ms] one row per finished tick
+        self._stage_ms = [LogHistogram() for _ in stages]  # [ms] every finished tick's stages
+        self._floor_ms = LogHistogram()  # [ms] every finished tick's floor
         self._t0 = 0.0
         self._last = 0.0
 
@@ -113,7 +119,10 @@ class TickTimer:
     def end(self) -> float:
         """Close the tick (time since the last mark is not assigned); its total [ms]."""
         total = (self._clock() - self._t0) * 1e3
-        self._rows.append(self._row * 1e3)
+        row = (self._row * 1e3).tolist()
+        for histogram, ms in zip(self._stage_ms, row, strict=True):
+            histogram.add(ms)
+        self._floor_ms.add(sum(row[i] for i in self._floor))
         return total
 
     def current(self, stage: str) -> float:
@@ -121,24 +130,16 @@ class TickTimer:
         return float(self._row[self._index[stage]]) * 1e3
 
     def __len__(self) -> int:
-        return len(self._rows)
+        return self._floor_ms.count
 
-    def samples(self, stage: str) -> np.ndarray:
-        """[ms] of ``stage`` over every finished tick."""
-        if not self._rows:
-            return np.zeros(0)
-        return np.asarray(self._rows)[:, self._index[stage]]
+    def median(self, stage: str) -> float | None:
+        """[ms] median of ``stage`` over every finished tick (None before the first)."""
+        return self._stage_ms[self._index[stage]].median()
 
-    def floor(self) -> np.ndarray:
-        """[ms] raw solver call + physics of every finished tick."""
-        if not self._rows:
-            return np.zeros(0)
-        rows = np.asarray(self._rows)
-        return rows[:, [self._index[s] for s in FLOOR_STAGES]].sum(axis=1)
+    def floor_median(self) -> float | None:
+        """[ms] median of the raw solver call + physics of a tick (None before the first)."""
+        return self._floor_ms.median()
 
     def medians(self) -> dict[str, float | None]:
         """[ms] median of every stage (None before the first tick)."""
-        if not self._rows:
-            return {name: None for name in self.stages}
-        med = np.median(np.asarray(self._rows), axis=0)
-        return {name: float(m) for name, m in zip(self.stages, med, strict=True)}
+        return {name: histogram.median() for name, histogram in zip(self.stages, self._stage_ms, strict=True)}

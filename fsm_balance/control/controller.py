@@ -185,6 +185,7 @@ class Controller(FsmHost):
 
     def _log_push(self, push: PushRecord) -> None:
         self.pushes.append(push)
+        self.metrics.push_started(push.time)
         self.fsm_event("push", push_json(push))
 
     def _drain(self) -> None:
@@ -226,7 +227,7 @@ class Controller(FsmHost):
                 self.tau = result.tau
         else:
             self.qp_failures += 1
-        self.metrics.qp_ms.append(result.solve_time * 1e3)
+        self.metrics.qp_ms.add(result.solve_time * 1e3)
         timer.mark("qp")
         timer.carve("qp", "solver", SOLVER_CALL.lap())
         if result.success:  # a failed QP holds the last command (FaultMonitor.solved bounds it)
@@ -236,7 +237,7 @@ class Controller(FsmHost):
         self.sim.step(self.substeps)
         timer.mark("step")
         timer.carve("step", "physics", PHYSICS_CALL.lap())
-        self.metrics.sim_ms.append(timer.current("step") + timer.current("physics"))
+        self.metrics.sim_ms.add(timer.current("step") + timer.current("physics"))
         self.time += self.dt
         self.ticks += 1
         if self.executor.complete and self.fsm_done_time == float("inf"):
@@ -250,7 +251,7 @@ class Controller(FsmHost):
         for hook in self.tick_hooks:
             hook(self)
         timer.mark("hooks")
-        self.metrics.tick_ms.append(timer.end())
+        self.metrics.tick_ms.add(timer.end())
 
     def _command(self, result: Any) -> None:
         if self.control_mode == "position":

@@ -39,10 +39,6 @@ def _pose(q: np.ndarray) -> tuple[float, ...]:
     return (float(q[0]), float(q[1]), float(q[2]), *rpy_from_quaternion(q[3:7]))
 
 
-def _last(values: list[float]) -> float:
-    return values[-1] if values else math.nan
-
-
 def log_core(ctl: Controller) -> None:
     """Joints, floating base, CoM, QP status, timings and pushes (registered once, by the controller)."""
     add = ctl.logger.add
@@ -66,9 +62,9 @@ def log_core(ctl: Controller) -> None:
     add(ctl, "qp/success", lambda: 1.0 if ctl.solver.last.success else 0.0)
     add(ctl, "qp/failures", lambda: ctl.qp_failures)
     metrics = ctl.metrics
-    add(ctl, "perf/qp_ms", lambda: _last(metrics.qp_ms), unit="ms")
-    add(ctl, "perf/sim_ms", lambda: _last(metrics.sim_ms), unit="ms")
-    add(ctl, "perf/tick_ms", lambda: _last(metrics.tick_ms), unit="ms")  # the previous tick's
+    add(ctl, "perf/qp_ms", lambda: metrics.qp_ms.last, unit="ms")
+    add(ctl, "perf/sim_ms", lambda: metrics.sim_ms.last, unit="ms")
+    add(ctl, "perf/tick_ms", lambda: metrics.tick_ms.last, unit="ms")  # the previous tick's
     add(ctl, "pushes/force", lambda: push_force(ctl), unit="N", labels=XYZ)
 
 

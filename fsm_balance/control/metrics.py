@@ -1,5 +1,9 @@
 """Run metrics for the summary JSON: CoM error, CoP margins, friction ratios, forces, timing.
 
+Every figure is streamed: running extrema, sums and counts, per-push windows
+(:mod:`fsm_balance.control.push_recovery`) and timing histograms (:mod:`fsm_balance.quantiles`,
+medians and p99 within 0.25 %), so the metrics' memory does not grow with the run's length.
+
 Contact metrics use the measured wrench (environment on robot, surface frame) of each surface
 in the controller's contact set. A contact whose normal force drops below ``min_normal_force``
 counts as lifted: its CoP margin is recorded as the negative of the sole's half length (outside),
@@ -16,7 +20,9 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from fsm_balance.control.push_recovery import PushWindows
 from fsm_balance.mechanics import Wrench, cop_margin
+from fsm_balance.quantiles import LogHistogram
 from fsm_balance.timing import TickTimer
 
 if TYPE_CHECKING:  # the simulator imports MuJoCo
@@ -72,13 +78,14 @@ class Metrics:
     loaded_force: float = 60.0  # [N] "loaded" for the gated friction ratio (the controller sets 10 % of the weight)
     com_error_max: float = 0.0  # [m]
     com_error_final: float | None = None  # [m]
-    com_errors: list[tuple[float, float]] = field(default_factory=list)  # (t, error)
+    com_error_samples: int = 0  # CoM error samples since the metrics started
+    push_windows: PushWindows = field(default_factory=PushWindows)  # the CoM error after each push
     com_anchor: np.ndarray | None = None  # [m] measured CoM when the metrics start
     com_drift_max: float = 0.0  # [m] horizontal distance of the measured CoM from com_anchor
     contacts: dict[str, ContactStats] = field(default_factory=lambda: defaultdict(ContactStats))
-    tick_ms: list[float] = field(default_factory=list)
-    qp_ms: list[float] = field(default_factory=list)
-    sim_ms: list[float] = field(default_factory=list)
+    tick_ms: LogHistogram = field(default_factory=LogHistogram)  # [ms] every tick's wall time (``.last``: the latest)
+    qp_ms: LogHistogram = field(default_factory=LogHistogram)  # [ms] every QP solve
+    sim_ms: LogHistogram = field(default_factory=LogHistogram)  # [ms] every simulator step (Python + physics)
     timer: TickTimer = field(default_factory=TickTimer)  # per-stage wall time of every tick
     late_ticks: int = 0
     wall_time: float = 0.0  # [s]
@@ -94,8 +101,13 @@ class Metrics:
         if t >= self.settle_time:
             self.com_error_max = max(self.com_error_max, err)
             self.com_error_final = err
-            self.com_errors.append((t, err))
+            self.com_error_samples += 1
+            self.push_windows.sample(t, err)
         return err
+
+    def push_started(self, t: float) -> None:
+        """A push applied at ``t`` [s] (before this tick's :meth:`record_com`): it opens its recovery window."""
+        self.push_windows.open(t)
 
     def record_contact(self, t: float, name: str, force: np.ndarray, torque: np.ndarray, half_extents: tuple[float, float]) -> ContactSample:
         point = half_extents == (0.0, 0.0)  # a point contact: its CoP is the point, no edge to tip over
@@ -117,55 +129,38 @@ class Metrics:
 
     def timing(self, sim_time: float) -> dict[str, Any]:
         """Wall-time figures of the run [ms]; the floor is the raw solver call plus the raw
-        ``mj_step`` calls of a tick (fsm_balance.timing), the ratios are tick / floor medians."""
-
-        def med(v: list[float] | np.ndarray) -> float | None:
-            return float(np.median(v)) if len(v) else None
-
-        floor = med(self.timer.floor())
-        tick = med(self.tick_ms)
-        tick_p99 = float(np.percentile(self.tick_ms, 99)) if self.tick_ms else None
+        ``mj_step`` calls of a tick (fsm_balance.timing), the ratios are tick / floor medians.
+        Medians and p99 come from histograms: within 0.25 % of the exact ones (fsm_balance.quantiles)."""
+        floor = self.timer.floor_median()
+        tick = self.tick_ms.median()
+        tick_p99 = self.tick_ms.quantile(0.99)
         return {
             "tick_ms_median": tick,
             "tick_ms_p99": tick_p99,
-            "qp_ms_median": med(self.qp_ms),
-            "sim_step_ms_median": med(self.sim_ms),
+            "qp_ms_median": self.qp_ms.median(),
+            "sim_step_ms_median": self.sim_ms.median(),
             "realtime_factor": (sim_time / self.wall_time) if self.wall_time > 0 else None,
             "late_ticks": self.late_ticks,
-            "solver_call_ms_median": med(self.timer.samples("solver")),
+            "solver_call_ms_median": self.timer.median("solver"),
             "floor_ms_median": floor,
             "tick_floor_ratio": tick / floor if tick is not None and floor else None,
             "tick_p99_floor_ratio": tick_p99 / floor if tick_p99 is not None and floor else None,
             "stages_ms_median": self.timer.medians(),
         }
 
-    def push_recovery(self, pushes: Sequence[PushRecord], threshold: float = 0.003) -> list[dict[str, Any]]:
+    def push_recovery(self, pushes: Sequence[PushRecord]) -> list[dict[str, Any]]:
         """Per push: peak CoM error until the next push, and how long until the error is back
-        under ``threshold`` [m] for good (None if it never settles before the next push)."""
-        if not self.com_errors:
-            return []
-        t = np.array([e[0] for e in self.com_errors])
-        err = np.array([e[1] for e in self.com_errors])
-        out = []
-        starts = [float(p.time) for p in pushes]
-        for i, p in enumerate(pushes):
-            t0 = starts[i]
-            t1 = starts[i + 1] if i + 1 < len(starts) else float("inf")
-            window = (t >= t0) & (t < t1)
-            if not window.any():
-                continue
-            tw, ew = t[window], err[window]
-            above = np.nonzero(ew >= threshold)[0]
-            if above.size == 0:
-                settle: float | None = 0.0
-            elif above[-1] + 1 < tw.size:
-                settle = float(tw[above[-1] + 1] - t0)
-            else:
-                settle = None
-            out.append({"time": t0, "force": list(p.force), "body": p.body, "com_error_peak": float(ew.max()),
-                        "settle_time": settle, "threshold": threshold, "window_end": float(tw[-1]),
-                        "com_error_end": float(ew[-1])})
-        return out
+        under ``push_windows.threshold`` [m] for good (None if it never settles before the next
+        push); a push whose window holds no sample has no entry (fsm_balance.control.push_recovery).
+        ``pushes`` are the pushes announced by :meth:`push_started`, in order."""
+        windows = self.push_windows.windows
+        if len(pushes) != len(windows) or any(float(p.time) != w.start for p, w in zip(pushes, windows)):
+            raise ValueError(f"Metrics.push_recovery: {len(pushes)} pushes given, {len(windows)} announced through push_started "
+                             "(or at other times)")
+        threshold = self.push_windows.threshold
+        return [{"time": w.start, "force": list(p.force), "body": p.body, "com_error_peak": w.peak,
+                 "settle_time": w.settle_time(), "threshold": threshold, "window_end": w.end, "com_error_end": w.error_end}
+                for p, w in zip(pushes, windows) if w.samples]
 
     def contact_summary(self) -> dict[str, dict[str, Any]]:
         return {name: s.as_dict() for name, s in sorted(self.contacts.items())}

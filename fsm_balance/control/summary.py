@@ -131,7 +131,7 @@ class RunSummary:
             final_state=ctl.executor.curr_state,
             fsm_complete=ctl.executor.complete,
             states_visited=tuple(ctl.states_visited()),
-            com_error_max=m.com_error_max if m.com_errors else None,
+            com_error_max=m.com_error_max if m.com_error_samples else None,
             com_error_final=m.com_error_final,
             com_drift_max=m.com_drift_max if m.com_anchor is not None else None,
             contacts={name: ContactSummary(**stats) for name, stats in m.contact_summary().items()},

@@ -1,4 +1,7 @@
-"""TickTimer and Stopwatch: stage bookkeeping with a scripted clock (no real timing)."""
+"""TickTimer and Stopwatch: stage bookkeeping with a scripted clock (no real timing).
+
+The timer's medians come from histograms (fsm_balance.quantiles): within a factor √1.005 of the
+exact ones, hence ``REL``."""
 
 from __future__ import annotations
 
@@ -8,7 +11,10 @@ import time
 import pytest
 
 from fsm_balance import timing
+from fsm_balance.quantiles import RELATIVE_WIDTH
 from fsm_balance.timing import Stopwatch, TickTimer
+
+REL = (1.0 + RELATIVE_WIDTH) ** 0.5 - 1.0 + 1e-12  # the histograms' relative precision
 
 
 class FakeClock:
@@ -35,7 +41,7 @@ def test_marks_split_the_tick_into_consecutive_stages(clock: FakeClock) -> None:
     timer.mark("c")
     total = timer.end()
     assert total == pytest.approx(10.0)
-    assert timer.medians() == pytest.approx({"a": 2.0, "b": 3.0, "c": 1.0})
+    assert timer.medians() == pytest.approx({"a": 2.0, "b": 3.0, "c": 1.0}, rel=REL)
     assert len(timer) == 1
 
 
@@ -48,9 +54,9 @@ def test_carve_moves_an_inner_measurement_and_floor_sums_solver_and_physics(cloc
     timer.mark("physics")
     assert timer.current("physics") == pytest.approx(5.0)
     timer.end()
-    assert timer.samples("qp") == pytest.approx([3.0])
-    assert timer.samples("solver") == pytest.approx([1.0])
-    assert timer.floor() == pytest.approx([6.0])
+    assert timer.median("qp") == pytest.approx(3.0, rel=REL)
+    assert timer.median("solver") == pytest.approx(1.0, rel=REL)
+    assert timer.floor_median() == pytest.approx(6.0, rel=REL)
 
 
 def test_start_clears_the_open_row_and_medians_span_ticks(clock: FakeClock) -> None:
@@ -60,15 +66,16 @@ def test_start_clears_the_open_row_and_medians_span_ticks(clock: FakeClock) -> N
         timer.start()
         timer.mark("a")
         timer.end()
-    assert timer.samples("a") == pytest.approx([1.0, 3.0, 2.0])
-    assert timer.medians()["a"] == pytest.approx(2.0)
+    assert len(timer) == 3
+    assert timer.medians()["a"] == pytest.approx(2.0, rel=REL)
 
 
 def test_empty_timer_has_no_medians() -> None:
     timer = TickTimer()
     assert set(timer.medians()) == set(timer.stages)
     assert all(v is None for v in timer.medians().values())
-    assert timer.floor().shape == (0,)
+    assert timer.floor_median() is None
+    assert len(timer) == 0
 
 
 def test_stopwatch_accumulates_until_lap_and_per_thread(clock: FakeClock) -> None:
