@@ -4,14 +4,16 @@
     python benchmarks/soak.py --minutes 5 hand_on_table contact_sequence --json soak.json
 
 Each scenario runs through :func:`fsm_balance.control.loop.run_headless` with its ``.rrd`` log
-(in ``--log-dir``, a temporary folder by default; none with ``--no-log``) in a worker process (``--jobs``, default 2: the
-machine's cores). Reported per scenario (issue 14 §5): the ending (fall), the CoM drift [mm] (the
+(in ``--log-dir``, a temporary folder by default; none with ``--no-log``) in a worker process
+(``--jobs``, default 2: the machine's cores). Reported per scenario (issue 14 §5): the ending (fall), the CoM drift [mm] (the
 horizontal distance of the CoM from where it was at the end of the first window, at the end of
 the run), the contact-force drift [N] (each contact's mean normal force, last window minus
 first window, the largest magnitude), the tick-time median growth and the memory (RSS) growth
 [%] from the first to the last window, and the log size [MB]. A window is ten simulated minutes,
 or a sixth of the run when it is shorter than an hour. Targets (issue 14): no fall, CoM drift
 under 3 mm, tick median and memory growth under 5 %; ``--check`` exits 1 when one is missed.
+The probe keeps running sums and a tick-time histogram, not per-tick lists, so that it does not
+itself grow the memory it measures.
 """
 
 from __future__ import annotations

@@ -78,8 +78,8 @@ class BalanceComponent:
         self.command: BalanceCommand | None = None
         self.reference = MovingReference(ctl.robot.com())
         self.last_capture = -np.inf  # [s]
-        self.gain_ms: list[float] = []  # [ms] every gain's computation time (in the tick or the worker's)
-        self.tick_gain_ms: list[float] = []  # [ms] the gains computed inside the tick (first capture, contact changes)
+        self.gain_ms_max = 0.0  # [ms] slowest gain computation (in the tick or the worker's)
+        self.tick_gain_ms_max = 0.0  # [ms] slowest gain computed inside the tick (first capture, contact changes)
         self.relinearizations = 0
         self.relin = Relinearization(config.relinearize_latency)
         self.feedforward = WrenchFeedforward()  # the reference wrenches along c*(t) (wrench_feedforward.py)
@@ -208,7 +208,7 @@ class BalanceComponent:
         contacts and recompute the gain, in this tick."""
         self.relin.cancel()
         gain = self.law.capture(self._geometry(obs, relinearize=False), self.active)
-        self.tick_gain_ms.append(gain.ms)
+        self.tick_gain_ms_max = max(self.tick_gain_ms_max, gain.ms)
         self.feedforward.captured(self._equilibrium(obs))
         feedback = self.law.feedback
         self.law.feedback = dataclasses.replace(feedback, reference=relative_reference(feedback.reference, self.reference.offset, obs.base_rotation))
@@ -217,7 +217,7 @@ class BalanceComponent:
 
     def _captured(self, ctl: Controller, gain: GainInfo) -> None:
         """After a capture or an installed re-linearisation: targets, rows, events, telemetry."""
-        self.gain_ms.append(gain.ms)
+        self.gain_ms_max = max(self.gain_ms_max, gain.ms)
         self._hold_targets()
         release(ctl, self.active)
         c = self.config.constraints
@@ -226,10 +226,10 @@ class BalanceComponent:
                 f"{self.name}_wrench", self.law, c, measured_wrench=ctl.measured_wrench, observed=ctl.real,
                 half_extents={s: ctl.module.surfaces[s].half_extents for s in ctl.module.surfaces}))
         ctl.fsm_event("balance_reference", {"state": self.name, "contacts": list(self.active), "gain_ms": gain.ms, "method": gain.method})
-        ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_ms_max": max(self.gain_ms),
-                                           "tick_gain_ms_max": max(self.tick_gain_ms, default=0.0), "gain_method": gain.method,
+        ctl.summary_sections["balance"] = {"gain_ms": gain.ms, "gain_ms_max": self.gain_ms_max,
+                                           "tick_gain_ms_max": self.tick_gain_ms_max, "gain_method": gain.method,
                                            "captures": gain.count, "relinearizations": self.relinearizations,
-                                           "relinearize_wait_ms_max": max(self.relin.wait_ms, default=0.0),
+                                           "relinearize_wait_ms_max": self.relin.wait_ms_max,
                                            "contacts": list(self.active), "nx": gain.nx,
                                            **({"limits": self.law.limit_stats.summary} if self.config.limits.any else {})}
         self._register(ctl)

@@ -6,7 +6,7 @@ A gain costs more than a tick (the reduced model, the trade-off and the discrete
 hands the observation to :class:`Relinearization`, which captures it on a scratch
 :class:`~fsm_balance.balance.CompliantLaw` in a worker thread (numpy/LAPACK release the GIL) and
 gives the result back ``latency`` [s] later, at a fixed tick — the run stays deterministic; the
-tick only waits if the worker is late (``wait_ms``). The owner then installs it with the switch
+tick only waits if the worker is late (``wait_ms_max``: the longest wait). The owner then installs it with the switch
 blend (:func:`install`), the PD targets unchanged.
 """
 
@@ -42,7 +42,7 @@ class Relinearization:
     def __init__(self, latency: float) -> None:
         self.latency = latency  # [s]
         self.pending: Pending | None = None
-        self.wait_ms: list[float] = []  # [ms] how long each install waited for the worker
+        self.wait_ms_max = 0.0  # [ms] the longest an install waited for the worker
         self._pool: ThreadPoolExecutor | None = None
 
     def submit(self, law: CompliantLaw, obs: BalanceObservation, surfaces: tuple[str, ...], offset: np.ndarray) -> None:
@@ -69,7 +69,7 @@ class Relinearization:
         pending, self.pending = self.pending, None
         t0 = _time.perf_counter()
         gain = pending.future.result()
-        self.wait_ms.append((_time.perf_counter() - t0) * 1e3)
+        self.wait_ms_max = max(self.wait_ms_max, (_time.perf_counter() - t0) * 1e3)
         return pending, gain
 
     def close(self) -> None:
