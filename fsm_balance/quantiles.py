@@ -37,7 +37,7 @@ class LogHistogram:
         self.smallest = float(smallest)
         self._per_log = 1.0 / math.log(self.ratio)  # bins per unit of ln|x|
         self.bins = math.ceil(math.log(largest / smallest) * self._per_log)  # per sign
-        self._counts = np.zeros(2 * self.bins + 1, dtype=np.int64)  # negatives (descending |x|), zero, positives
+        self._counts = [0] * (2 * self.bins + 1)  # negatives (descending |x|), zero, positives (a list: cheap to bump)
         self.count = 0
         self.last = math.nan  # the latest sample (NaN before the first)
 
@@ -58,7 +58,7 @@ class LogHistogram:
     def add(self, x: float) -> None:
         """Count one sample (NaN: not counted, but it is ``last``)."""
         self.last = x
-        if math.isnan(x):
+        if x != x:  # NaN
             return
         self._counts[self._index(x)] += 1
         self.count += 1

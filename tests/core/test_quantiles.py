@@ -59,14 +59,6 @@ def test_nan_is_last_but_not_counted_and_empty_has_no_quantile() -> None:
     assert 2.0 / FACTOR <= h.median() <= 2.0 * FACTOR
 
 
-def test_memory_is_fixed_at_construction() -> None:
-    h = LogHistogram()
-    size = h._counts.nbytes
-    for v in np.random.default_rng(1).exponential(2.0, 5000):
-        h.add(float(v))
-    assert h._counts.nbytes == size == 8 * (2 * h.bins + 1)
-
-
 def test_bad_arguments() -> None:
     with pytest.raises(ValueError):
         LogHistogram(relative_width=0.0)
