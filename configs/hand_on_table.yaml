@@ -125,7 +125,7 @@ states:
     base_task: {weight: 1.0e4}
     # The table's push-back on the palm during Touch as a known external wrench (its normal force; the
     # tangential part is the robot's own bracing): Touch's CoM error 17.4 -> 12.5 mm, the push peak
-    # 13.7 -> 11.1 mm (benchmarks/README.md, "The balance under every state").
+    # 13.7 -> 11.1 mm, measured on the slow sequence (benchmarks/README.md, "The balance under every state").
     external_wrenches: normal
     duration: 6.0               # [s] then the FSM is complete (the balance keeps running; headless runs stop 3 s later)
   Rigid:                        # rigid-contact baseline (feet only: the hand stays in the QP as a rigid contact)

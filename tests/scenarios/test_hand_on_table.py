@@ -71,7 +71,7 @@ def test_push_recovery(hot: Run) -> None:
 
 
 @pytest.mark.xfail(strict=True, reason="the palm is dragged back by the torso during the push and tips onto its edge "
-                                      "(CoP margin ~ -0.1 mm for ~0.4 s, friction ratio ~0.9): a known miss, see the report")
+                                      "(CoP margin ~ -0.1 mm, friction ratio ~0.75): a known miss, see the report")
 def test_hand_cop_stays_inside_after_push(hot: Run) -> None:
     margin = hot.contacts["RightHand"]["cop_margin"][hot.window(_push(hot))]
     print(f"RightHand CoP margin after the push: min {margin.min() * 1e3:.2f} mm")
