@@ -173,10 +173,10 @@ robots:
       Approach:
         velocity: 0.025
   g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
-    # Measured (native = PlaCo): the palm lands at 14.9 s and holds ~44 N; the 3-contact balance
-    # captures at 15.4 s. The -50 N push (90 N x the mass ratio): peak 7.1 mm, settled to 3 mm in
-    # 0.25 s (8.7 mm without the touch's external wrench); NoBalance: 10.1 mm, a 5 mm offset left. The
-    # palm tips onto its edge as on JVRC-1. Measured before the external wrench:
+    # Measured (native): the palm lands at 7.5 s and holds ~44 N; the CoM stays within 6.9 mm of its
+    # reference. The -50 N push (90 N x the mass ratio): peak 6.9 mm (8.7 mm on the slow sequence
+    # without the touch's external wrench); NoBalance: 10.1 mm, a 5 mm offset left. The palm tips onto
+    # its edge as on JVRC-1. Measured on the slow sequence before the external wrench (native = PlaCo):
     # single -x pushes at 17 s (bisected to < 10 N): the controller survives 120 N with a 0.33 m
     # excursion (falls at 128), NoBalance 146 N (falls at 156). At 104 N the controller peaks at
     # 35 mm and settles in 0.9 s, NoBalance peaks at 37 mm, unsettled. Both lift the palm off the
