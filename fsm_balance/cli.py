@@ -171,10 +171,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         try:
             return _main(argv)
-        except KeyboardInterrupt:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
-            print("interrupted", file=sys.stderr)
-            return EXIT_INTERRUPTED
-        except Exception as exc:
+        except (KeyboardInterrupt, Exception) as exc:  # Ctrl-C while loading (a started run handles SIGINT itself and writes its summary)
             if not _caused_by_interrupt(exc):
                 raise
             print("interrupted", file=sys.stderr)
