@@ -82,6 +82,11 @@ states:
     # limits in the law"); in torque mode it falls. Not better yet, so not the default.
   Rigid:                        # the rigid-contact baseline (mc_rtc's LIPM stabilizer family)
     base: RigidStabilizer
+  Identify:                     # an identification sway for the online contact estimator (states/excite.py);
+    base: Excite                #   not in the transitions: benchmarks/README.md "Online contact estimation"
+    amplitude: [0.015, 0.010, 0.0]   # [m] CoM ellipse; at 0.5 Hz the ZMP moves ~1.8x as far
+    period: 2.0                 # [s] (1 s with 25 / 15 mm left the robot rocking into the 3 s push: it fell)
+    cycles: 1                   # at most; it ramps out once the followed estimates are ready
   Balance:                      # the controller the FSM runs: --set states.Balance.base=Rigid swaps it
     base: Compliant
 transitions:

@@ -198,6 +198,19 @@ class BalanceEstimation:
             law.set_belief(s, b)
         return held_reference(law, obs) if law.captured else None
 
+    def ready(self) -> bool:
+        """True when every balanced contact's followed stiffness estimates are ready and confident
+        (std < ``confidence`` × value): what an identification motion (states/excite.py) waits for."""
+        if not self.contacts:
+            return False
+        for c in self.contacts.values():
+            e = c.estimate
+            k, std = np.concatenate((e.Kfp, e.Ktp)), np.concatenate((e.Kfp_std, e.Ktp_std))
+            ok = e.stiffness_ready & (std < self.config.confidence * k)
+            if not np.all(ok[self.follow]):
+                return False
+        return True
+
     def estimates(self) -> dict[str, dict[str, list[float]]]:
         """``extra.balance.estimates``: {surface: {Kfp, Kfd, Ktp, Ktd}} [SI], the current estimates."""
         return {s: c.estimate.as_dict() for s, c in self.contacts.items()}
