@@ -38,6 +38,7 @@ from fsm_balance.balance.component_reference import (
     around,
     balanced_wrenches,
     relative_observation,
+    with_base_rotation,
     relative_reference,
     true_geometry,
 )
@@ -184,14 +185,15 @@ class BalanceComponent:
     # -- captures --------------------------------------------------------------------------------
     def _geometry(self, obs: BalanceObservation, *, relinearize: bool) -> BalanceObservation:
         """What a capture linearises on: ``obs`` (relative to the moving reference) on the real
-        geometry; with ``relinearize`` around the current reference CoM, the PD targets kept and
+        geometry; with ``relinearize`` around the current reference CoM and base orientation
+        (:func:`with_base_rotation`), the PD targets kept and
         the reference wrenches the current ones balanced at c*(t) (:func:`balanced_wrenches`):
         only the reduced model and the gain move with c*(t), the tracking and force errors are
         not forgotten."""
         offset = self.reference.offset
         geometry = true_geometry(obs, offset)
         if relinearize and self.law.feedback is not None and self.law.targets is not None:
-            geometry = around(geometry, self.law.reference.com + offset)
+            geometry = with_base_rotation(around(geometry, self.law.reference.com + offset), self.law.reference.base_rotation)
             R = geometry.base_rotation
             ref = self.law.feedback.reference_wrenches()
             surfaces = self.active

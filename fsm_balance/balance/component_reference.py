@@ -116,6 +116,20 @@ def around(obs: BalanceObservation, com: np.ndarray) -> BalanceObservation:
     return dataclasses.replace(obs, com=np.array(com, dtype=float), contacts=contacts)
 
 
+def with_base_rotation(obs: BalanceObservation, rotation: np.ndarray) -> BalanceObservation:
+    """``obs`` with its base orientation taken as ``rotation`` (world <- base) and every base-axes
+    quantity re-expressed in it (M = rotationᵀ R: the contacts' CoM-frame kinematics, the
+    inertia), so the world geometry is unchanged: a re-linearisation keeps the reference base
+    orientation R* as :func:`around` keeps the reference CoM. Taking the observed R instead makes
+    a transient tilt of the base during a motion the law's setpoint from then on (a CoM sway left
+    R* 14 mrad off and the CoM 12 mm off at rest, against the base PD target)."""
+    M = np.asarray(rotation, float).T @ obs.base_rotation
+    contacts = tuple(dataclasses.replace(c, position=M @ c.position, rotation=M @ c.rotation, velocity=M @ c.velocity,
+                                         angular_velocity=M @ c.angular_velocity) for c in obs.contacts)
+    return dataclasses.replace(obs, base_rotation=np.array(rotation, dtype=float), inertia=M @ obs.inertia @ M.T,
+                               contacts=contacts)
+
+
 def true_geometry(obs: BalanceObservation, offset: np.ndarray) -> BalanceObservation:
     """The inverse of :func:`relative_observation` for the CoM and the contact positions (the
     reduced model's lever arms are the real ones); ``plan_com`` stays relative."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,6 +15,7 @@ from fsm_balance.balance.component_reference import (
     relative_observation,
     relative_reference,
     true_geometry,
+    with_base_rotation,
 )
 from fsm_balance.balance.feedback import BalanceReference
 from fsm_balance.balance.observation import BalanceObservation, ContactObservation
@@ -89,6 +91,25 @@ def test_around_measures_the_contacts_from_the_given_com() -> None:
     moved = around(obs, com)
     for c, m in zip(obs.contacts, moved.contacts):
         np.testing.assert_allclose(com + obs.base_rotation @ m.position, obs.com + obs.base_rotation @ c.position)
+
+
+def test_with_base_rotation_keeps_the_world_geometry_and_takes_the_given_base() -> None:
+    obs = _obs()
+    obs = BalanceObservation(obs.time, obs.com, obs.com_velocity, obs.base_rotation, obs.base_angular_velocity, obs.mass,
+                             np.diag([3.0, 2.0, 1.0]), tuple(dataclasses.replace(c, rotation=_rz(0.1 * (i + 1)))
+                                                              for i, c in enumerate(obs.contacts)), obs.plan_com, obs.plan_base_rotation)
+    R_ref = _rz(0.25)
+    moved = with_base_rotation(obs, R_ref)
+    np.testing.assert_allclose(moved.base_rotation, R_ref)
+    for c, m in zip(obs.contacts, moved.contacts):  # world position, orientation, twist of every contact unchanged
+        np.testing.assert_allclose(R_ref @ m.position, obs.base_rotation @ c.position, atol=1e-12)
+        np.testing.assert_allclose(R_ref @ m.rotation, obs.base_rotation @ c.rotation, atol=1e-12)
+        np.testing.assert_allclose(R_ref @ m.velocity, obs.base_rotation @ c.velocity, atol=1e-12)
+        np.testing.assert_allclose(m.force, c.force)
+    np.testing.assert_allclose(R_ref @ moved.inertia @ R_ref.T, obs.base_rotation @ obs.inertia @ obs.base_rotation.T, atol=1e-12)
+    assert not np.allclose(moved.contacts[0].position, obs.contacts[0].position)  # base axes did change
+    same = with_base_rotation(obs, obs.base_rotation)
+    np.testing.assert_allclose(same.contacts[1].rotation, obs.contacts[1].rotation, atol=1e-12)
 
 
 def test_a_reference_captured_on_the_real_geometry_is_stored_in_the_moving_frame() -> None:
