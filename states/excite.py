@@ -109,7 +109,7 @@ class Excite(State):
         self.amplitude = np.array(cfg.amplitude, dtype=float)
         self.omega = 2.0 * math.pi / cfg.period
         self.envelope = Envelope(cfg.ramp, fall=cfg.ramp + cfg.cycles * cfg.period)
-        self.elapsed = 0.0  # [s] since start, at the target being set
+        self.elapsed = 0.0  # [s] of sway so far (it starts with the balance's first capture)
         self.task = ctl.new_task("com", f"{self.name}_com", {"weight": cfg.weight, "stiffness": cfg.stiffness})
         self.origin = np.array(self.task.target, dtype=float)  # [m] c_0: the CoM at the start
         self.balance = running_balance(ctl)
@@ -127,8 +127,8 @@ class Excite(State):
         self.task.set_target_acceleration(acceleration)
 
     def _estimates_ready(self) -> bool:
-        estimation = getattr(self.balance, "estimation", None) if self.balance is not None else None
-        return estimation is not None and estimation.ready()
+        """The balance estimates its contacts and every followed estimate is ready (``until_ready``)."""
+        return self.balance is not None and self.balance.estimation is not None and self.balance.estimation.ready()
 
     def run(self, ctl: Ctl) -> bool:
         if self.balance is not None and not self.balance.law.captured:

@@ -38,9 +38,9 @@ from fsm_balance.balance.component_reference import (
     around,
     balanced_wrenches,
     relative_observation,
-    with_base_rotation,
     relative_reference,
     true_geometry,
+    with_base_rotation,
 )
 from fsm_balance.balance.driving import CompositeInertia, observe, release, restore
 from fsm_balance.balance.estimation import BalanceEstimation, approach_key, surface_samples
