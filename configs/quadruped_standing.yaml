@@ -5,11 +5,11 @@
 # lift the front-left foot (RemoveContact), balance on three, put it back (AddContact).
 #   fsm-balance run configs/quadruped_standing.yaml
 #   fsm-balance run configs/quadruped_standing.yaml --set states.Balance.base=Stand   # servo-only stance
-# Measured (16 s, position mode): no fall; CoM peaks 101 / 70 / 45 mm for the three pushes (none
-# settles to 3 mm within its window); the balance captures 4, then 3 (8.71 s), then 4 feet (12.49 s).
-# The feet slide on the 6 cm pads in the pushes: the rear feet step off theirs onto the floor at
-# 3.55 s (the +x push), the front ones at 8.7 s (the lift). The servo-only stance falls at the +x
-# push. Torque mode: see the control_modes section at the end.
+# Measured (16 s, position mode, with the control_modes.position section): no fall; CoM peaks 99 / 72 /
+# 10 mm for the three pushes (none settles to 3 mm within its window); the balance captures 4, then 3
+# (7.10 s), then 4 feet (10.49 s, the foot lands on its pad at 33 N); no foot leaves its pad. The
+# servo-only stance survives these pushes too: in position mode both reach the rigid-body tipping bound
+# of a push at the trunk (benchmarks/README.md, "Unitree Go2"). Torque mode: see control_modes.
 robot: go2
 timestep: 0.005                 # [s] control period
 simulation:
@@ -75,7 +75,10 @@ init: Stand
 transitions:
   - [Stand, OK, Together, Auto]
 control_modes:                  # merged when simulation.control_mode matches (after robots:, before --set)
-  torque:
+  position:
+    simulation:                 # no soft-contact creep (see hand_on_table.yaml): without it every foot
+      noslip_iterations: 10     # slides 10-25 mm a push and ends on the floor beside its 6 cm pad
+  torque:                       # (torque mode keeps the creep: with noslip the landing foot misses its pad)
     # fsm-balance run configs/quadruped_standing.yaml --set simulation.control_mode=torque
     # Measured (16 s, one run): no fall, no QP failure; CoM peaks 74 / 68 / 23 mm (+x / +y / yaw);
     # the balance captures 4, then 3 (9.50 s), then 4 feet (15.65 s); lifted ticks 101 / 91 / 85 / 145
