@@ -28,11 +28,10 @@ contacts:
   - {robot_surface: RearLeftFoot, env_surface: floor}
   - {robot_surface: RearRightFoot, env_surface: floor}
 perturbations:                  # 0.1 s pushes at the trunk (base, its CoM 0.33 m above the feet)
-  # Single-push limits (position mode, coarse bisection: 60/100/130/160/200/400 N, 30/80/150 N.m):
-  # HalfSitting alone survives +x 130 N and falls at 160 N; this controller survives +x 160 N and
-  # falls at 200 N. In +y both survive 160 N and fall at 200 N; in yaw both survive 80 N.m and
-  # fall at 150 N.m (80 N.m leaves the CoM 0.2 m off: the feet slide). So of these pushes only +x
-  # exceeds the servo-only stance.
+  # Single-push limits, position mode, with noslip (fsm-balance compare, 20 N ladder): this controller
+  # and HalfSitting alone both survive +x 180 N (fall at 200) and +y 160 N (fall at 180), at the
+  # rigid-body tipping bound (+x 208, +y 159 N: benchmarks/tipping_bound.py). Without noslip the servo-
+  # only stance's feet crept off their pads and it fell at +x 160 N. Torque mode: see control_modes.
   - {at: 3.0, body: base, force: [160.0, 0.0, 0.0], duration: 0.1}
   - {at: 5.0, body: base, force: [0.0, 130.0, 0.0], duration: 0.1}
   - {at: 7.0, body: base, force: [0.0, 0.0, 0.0], torque: [0.0, 0.0, 30.0], duration: 0.1}
