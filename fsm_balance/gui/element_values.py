@@ -1,26 +1,30 @@
-"""What the panel reads of ``ctl.gui``, inside the tick: element values and plot samples.
+"""What the panel reads of ``ctl.gui``, inside the tick: element descriptions, values, plot samples.
 
-The render thread never calls a getter. :func:`read_values` runs in the :class:`Sampler`
-hook when a snapshot is taken (render rate): one value per element (a Label's text, a
-Checkbox's bool, a NumberInput's float, an ArrayInput's vector, an Arrow's origin and vector).
-:class:`PlotRings` samples the series of every Plot element every tick into a ring the render
-thread reads. A getter that raises gives None (logged once): a bad plugin must not stop the loop.
+The panel process never sees an element (its getters and setters are closures over the
+controller): it gets an :class:`ElementView` per element, a plain description with a
+``token`` naming the element in the control process. :class:`ElementReader` runs in the
+:class:`~fsm_balance.gui.snapshot.Sampler` hook when a snapshot is taken (render rate): one value
+per element (a Label's text, a Checkbox's bool, a NumberInput's float, an ArrayInput's vector,
+an Arrow's origin and vector), and it remembers which element each token names so that a
+command from the panel process reaches that element, or fails if it was replaced.
+:class:`PlotSampler` samples the series of every Plot element every tick; the rows go to the
+panel process in batches. A getter that raises gives None (logged once): a bad plugin must not
+stop the loop.
 """
 
 from __future__ import annotations
 
 import logging
-import threading
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from fsm_balance.telemetry import Arrow, ArrayInput, Checkbox, Gui, Label, NumberInput, Placed, Plot
+from fsm_balance.gui.rings import PLOT_HISTORY
+from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Element, Gui, Label, NumberInput, Placed, Plot
 
 log = logging.getLogger("fsm_balance.gui")
-
-PLOT_HISTORY = 2400  # ticks kept per plot (12 s at 5 ms)
 
 
 @dataclass(frozen=True)
@@ -30,15 +34,48 @@ class ArrowValue:
 
 
 @dataclass(frozen=True)
+class ElementView:
+    """One element of ``ctl.gui`` as the panel process sees it (no getter, no setter)."""
+
+    category: tuple[str, ...]
+    name: str
+    kind: str  # Label, Checkbox, NumberInput, ArrayInput, Button, Plot, Arrow
+    token: int  # names the element in the control process (ElementReader.element)
+    hint: str = ""
+    min: Any = None  # NumberInput: float; ArrayInput: tuple
+    max: Any = None
+    step: float | None = None
+    unit: str = ""  # Plot
+    series: tuple[str, ...] = ()  # Plot: the labels
+    window: float = 10.0  # Plot: [s] shown
+    color: tuple[int, int, int] = (255, 160, 0)  # Arrow
+    force: bool = True  # Arrow: scaled like the contact forces
+
+
+@dataclass(frozen=True)
 class GuiFrame:
     """``ctl.gui`` at one snapshot: its elements (in their categories) and their values."""
 
     version: int  # ctl.gui.version: the panel rebuilds its element folders when it moves
-    placed: tuple[Placed, ...]
+    elements: tuple[ElementView, ...]
     values: tuple[Any, ...]  # one per element: str, bool, float, np.ndarray, ArrowValue, or None
 
-    def arrows(self) -> list[tuple[Placed, ArrowValue]]:
-        return [(p, v) for p, v in zip(self.placed, self.values) if isinstance(p.element, Arrow) and v is not None]
+    def arrows(self) -> list[tuple[ElementView, ArrowValue]]:
+        return [(e, v) for e, v in zip(self.elements, self.values) if e.kind == "Arrow" and v is not None]
+
+
+def element_view(placed: Placed) -> ElementView:
+    el = placed.element
+    common = {"category": placed.category, "name": el.name, "kind": type(el).__name__, "token": id(el)}
+    if isinstance(el, (Checkbox, Button)):
+        return ElementView(**common, hint=el.hint)
+    if isinstance(el, (NumberInput, ArrayInput)):
+        return ElementView(**common, hint=el.hint, min=el.min, max=el.max, step=el.step)
+    if isinstance(el, Plot):
+        return ElementView(**common, unit=el.unit, series=tuple(label for label, _getter in el.series), window=el.window)
+    if isinstance(el, Arrow):
+        return ElementView(**common, color=tuple(el.color), force=el.force)  # type: ignore[arg-type]
+    return ElementView(**common)
 
 
 _failed: set[tuple[str, str]] = set()
@@ -57,18 +94,15 @@ def _call(placed: Placed, fn: Any) -> Any:
 
 def _value(placed: Placed) -> Any:
     el = placed.element
-    if isinstance(el, Label):
+    if isinstance(el, (Label, Checkbox, NumberInput, ArrayInput)):
         v = _call(placed, el.getter)
-        return None if v is None else str(v)
-    if isinstance(el, Checkbox):
-        v = _call(placed, el.getter)
-        return None if v is None else bool(v)
-    if isinstance(el, NumberInput):
-        v = _call(placed, el.getter)
-        return None if v is None else float(v)
-    if isinstance(el, ArrayInput):
-        v = _call(placed, el.getter)
-        return None if v is None else np.array(v, dtype=float).reshape(-1)
+        if v is None:
+            return None
+        if isinstance(el, Label):
+            return str(v)
+        if isinstance(el, Checkbox):
+            return bool(v)
+        return float(v) if isinstance(el, NumberInput) else np.array(v, dtype=float).reshape(-1)
     if isinstance(el, Arrow):
         origin, vector = _call(placed, el.origin), _call(placed, el.vector)
         if origin is None or vector is None:
@@ -77,66 +111,63 @@ def _value(placed: Placed) -> Any:
     return None  # Button, Plot: no value
 
 
-def read_values(gui: Gui) -> GuiFrame:
-    """Every element's current value (control thread)."""
-    placed = gui.elements()
-    return GuiFrame(gui.version, placed, tuple(_value(p) for p in placed))
-
-
-class PlotRing:
-    """A ring of (t, series...) samples of one Plot element."""
-
-    def __init__(self, placed: Placed, history: int = PLOT_HISTORY) -> None:
-        if not isinstance(placed.element, Plot):
-            raise TypeError(f"PlotRing needs a Plot element, got {type(placed.element).__name__} '{placed.element.name}'")
-        self.placed = placed
-        self.plot: Plot = placed.element
-        self._rows = np.full((history, 1 + len(self.plot.series)), np.nan)
-        self._next = 0
-        self._count = 0
-        self._lock = threading.Lock()
-
-    def append(self, t: float) -> None:
-        row = np.full(self._rows.shape[1], np.nan)
-        row[0] = t
-        for i, (_label, getter) in enumerate(self.plot.series):
-            v = _call(self.placed, getter)
-            if v is not None:
-                row[1 + i] = float(v)
-        with self._lock:
-            self._rows[self._next] = row
-            self._next = (self._next + 1) % len(self._rows)
-            self._count = min(self._count + 1, len(self._rows))
-
-    def window(self, max_points: int) -> np.ndarray:
-        """The last ``plot.window`` seconds, oldest first, decimated to at most ``max_points`` rows."""
-        with self._lock:
-            n = self._count
-            rows = np.roll(self._rows, -self._next, axis=0)[len(self._rows) - n:] if n else self._rows[:0]
-        if n == 0:
-            return rows
-        rows = rows[rows[:, 0] >= rows[-1, 0] - self.plot.window]
-        step = max(1, int(np.ceil(len(rows) / max_points)))
-        return rows[::-1][::step][::-1]
-
-
-class PlotRings:
-    """The rings of the Plot elements in ``ctl.gui``, re-made when its version moves (control thread)."""
+class ElementReader:
+    """Views and values of ``ctl.gui`` (control thread); the views are made again only when its version moves."""
 
     def __init__(self) -> None:
-        self.version: tuple[int, int] | None = None
-        self.rings: dict[tuple[tuple[str, ...], str], PlotRing] = {}
+        self._key: tuple[int, int] | None = None
+        self._placed: tuple[Placed, ...] = ()
+        self._views: tuple[ElementView, ...] = ()
+        self._elements: dict[int, Element] = {}  # token -> element, this version's and the previous one's
+
+    def read(self, gui: Gui) -> GuiFrame:
+        key = (id(gui), gui.version)
+        if key != self._key:
+            self._key = key
+            self._placed = gui.elements()
+            self._views = tuple(element_view(p) for p in self._placed)
+            current = {id(p.element): p.element for p in self._placed}
+            self._elements = {**{t: e for t, e in self._elements.items() if t not in current}, **current}
+            if len(self._elements) > 2 * len(current) + 64:
+                self._elements = current
+        return GuiFrame(gui.version, self._views, tuple(_value(p) for p in self._placed))
+
+    def element(self, token: int) -> Element | None:
+        """The element a view's token names (None once it is long gone)."""
+        return self._elements.get(token)
+
+
+class PlotSampler:
+    """Every tick, one row ``(t, series...)`` per Plot element of ``ctl.gui``, kept until :meth:`drain`."""
+
+    def __init__(self, history: int = PLOT_HISTORY) -> None:
+        self.history = history
+        self._key: tuple[int, int] | None = None
+        self._plots: list[Placed] = []
+        self._pending: dict[int, deque[np.ndarray]] = {}
 
     def append(self, gui: Gui, t: float) -> None:
-        version = (id(gui), gui.version)
-        if version != self.version:
-            self.version = version
-            plots = [p for p in gui.elements() if isinstance(p.element, Plot)]
-            kept = {k: r for k, r in self.rings.items() if any(r.placed.element is p.element for p in plots)}
-            self.rings = {(p.category, p.element.name): kept.get((p.category, p.element.name)) or PlotRing(p) for p in plots}
-        for ring in self.rings.values():
-            ring.append(t)
+        key = (id(gui), gui.version)
+        if key != self._key:
+            self._key = key
+            self._plots = [p for p in gui.elements() if isinstance(p.element, Plot)]
+            self._pending = {id(p.element): self._pending.get(id(p.element), deque(maxlen=self.history)) for p in self._plots}
+        for placed in self._plots:
+            plot = placed.element
+            row = np.full(1 + len(plot.series), np.nan)  # type: ignore[union-attr]
+            row[0] = t
+            for i, (_label, getter) in enumerate(plot.series):  # type: ignore[union-attr]
+                v = _call(placed, getter)
+                if v is not None:
+                    row[1 + i] = float(v)
+            self._pending[id(plot)].append(row)
 
-    def get(self, placed: Placed) -> PlotRing | None:
-        ring = self.rings.get((placed.category, placed.element.name))
-        return ring if ring is not None and ring.plot is placed.element else None
+    def drain(self) -> dict[int, np.ndarray]:
+        """The rows since the last drain, per element token (oldest first)."""
+        out = {token: np.array(rows) for token, rows in self._pending.items() if rows}
+        for rows in self._pending.values():
+            rows.clear()
+        return out
+
+    def clear(self) -> None:
+        self.drain()

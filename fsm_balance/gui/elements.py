@@ -7,9 +7,12 @@ chart. Arrows are drawn in the 3D scene (:class:`~fsm_balance.gui.scene.Overlays
 is rebuilt when ``ctl.gui.version`` moves or a reset controller is attached (the snapshot's
 generation).
 
-Runs on the render thread and only writes GUI handles: the values come from the snapshot (read
-by the getters inside the tick), and a user's edit is posted (``ctl.post("gui", ...)``) so the
-next tick calls the element's setter, ordered and logged like a scripted action.
+Runs in the panel process and only writes GUI handles: an element is an
+:class:`~fsm_balance.gui.element_values.ElementView`, its value comes from the snapshot (read by
+the getters inside the tick), and a user's edit is sent as a ``gui`` command naming the element
+(category, name, token) so the next tick calls its setter, ordered and logged like a scripted
+action (:mod:`fsm_balance.gui.commands`). A Plot element's rows arrive with the frames into a
+:class:`~fsm_balance.gui.rings.Ring` per element.
 """
 
 from __future__ import annotations
@@ -19,13 +22,12 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 import viser
 
-from fsm_balance.gui.element_values import GuiFrame, PlotRings
+from fsm_balance.gui.element_values import ElementView, GuiFrame
+from fsm_balance.gui.rings import Ring
 from fsm_balance.gui.snapshot import Snapshot
-from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Label, NumberInput, Placed, Plot
 
 if TYPE_CHECKING:
-    from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel
+    from fsm_balance.gui.view import PanelView
 
 PLOT_POINTS = 400
 COLORS = ("#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4", "#42d4f4", "#f032e6", "#9a6324")
@@ -41,51 +43,39 @@ def _same(a: Any, b: Any) -> bool:
     return bool(a == b)
 
 
-def _apply(placed: Placed, call: str, *args: Any) -> Any:
-    """A command for the tick: call the element's ``setter``/``callback`` if it is still in ``ctl.gui``."""
-    category, name, element = placed.category, placed.element.name, placed.element
-
-    def apply(c: Controller) -> None:
-        if c.gui.find(category, name) is not element:
-            raise KeyError(f"GUI element '{'/'.join(category)}/{name}' was replaced")
-        getattr(element, call)(*args)
-
-    return apply
-
-
 class _Widget:
     """One element's viser handle and the last value shown."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, placed: Placed, value: Any) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi, el: ElementView, value: Any) -> None:
         self.panel = panel
-        self.placed = placed
+        self.el = el
         self.seen = value
         self.stale: Any = None  # the value before the user's last edit, until a snapshot shows it applied
-        el = placed.element
         self.handle: Any = None
-        if isinstance(el, Label):
+        hint = el.hint or None
+        if el.kind == "Label":
             self.handle = gui.add_markdown(value or "")
-        elif isinstance(el, Checkbox):
-            self.handle = gui.add_checkbox(el.name, initial_value=bool(value), hint=el.hint or None)
-        elif isinstance(el, NumberInput):
+        elif el.kind == "Checkbox":
+            self.handle = gui.add_checkbox(el.name, initial_value=bool(value), hint=hint)
+        elif el.kind == "NumberInput":
             self.handle = gui.add_number(el.name, initial_value=0.0 if value is None else float(value), min=el.min, max=el.max,
-                                         step=el.step, hint=el.hint or None)
-        elif isinstance(el, ArrayInput):
+                                         step=el.step, hint=hint)
+        elif el.kind == "ArrayInput":
             self.handle = self._array(gui, el, value)
-        elif isinstance(el, Button):
-            self.handle = gui.add_button(el.name, hint=el.hint or None)
-            self.handle.on_click(lambda _e: panel.post("gui", _apply(placed, "callback"), **self._about()))
-        elif isinstance(el, Plot):
+        elif el.kind == "Button":
+            self.handle = gui.add_button(el.name, hint=hint)
+            self.handle.on_click(lambda _e: self._post("callback"))
+        elif el.kind == "Plot":
             series: list[dict[str, Any]] = [{"label": "t [s]"}]
             series += [{"label": label, "stroke": COLORS[i % len(COLORS)], "width": 1.5, "spanGaps": False}
-                       for i, (label, _getter) in enumerate(el.series)]
+                       for i, label in enumerate(el.series)]
             title = f"{el.name} [{el.unit}]" if el.unit else el.name
             self.handle = gui.add_uplot(tuple(np.zeros(1) for _ in series), tuple(series), title=title, aspect=1.6,
                                         scales={"x": {"time": False}}, legend={"show": True})
-        if isinstance(el, (Checkbox, NumberInput, ArrayInput)):
+        if el.kind in ("Checkbox", "NumberInput", "ArrayInput"):
             self.handle.on_update(self._on_update)
 
-    def _array(self, gui: viser.GuiApi, el: ArrayInput, value: Any) -> Any:
+    def _array(self, gui: viser.GuiApi, el: ElementView, value: Any) -> Any:
         v = np.zeros(3) if value is None else np.asarray(value, dtype=float)
         kwargs = {"min": el.min, "max": el.max, "step": el.step, "hint": el.hint or None}
         if v.shape == (3,):
@@ -94,24 +84,29 @@ class _Widget:
             return gui.add_vector2(el.name, initial_value=tuple(v), **kwargs)
         return gui.add_text(el.name, initial_value=_text(v), hint=el.hint or None)
 
-    def _about(self, **extra: Any) -> dict[str, Any]:
-        return {"category": "/".join(self.placed.category), "element": self.placed.element.name, **extra}
+    def _post(self, call: str, value: Any = None, shown: Any = None) -> None:
+        """A ``gui`` command: the element's setter (with ``value``) or callback, by the next tick."""
+        el = self.el
+        extra = {"category": el.category, "name": el.name, "token": el.token, "call": call, "value": value}
+        data: dict[str, Any] = {"category": "/".join(el.category), "element": el.name}
+        if call == "setter":
+            data["value"] = shown
+        self.panel.post("gui", extra, **data)
 
     def _on_update(self, event: Any) -> None:
         if not _from_user(event):
             return
-        el = self.placed.element
         raw = self.handle.value
-        if isinstance(el, Checkbox):
+        if self.el.kind == "Checkbox":
             value: Any = bool(raw)
             shown: Any = value
-        elif isinstance(el, NumberInput):
+        elif self.el.kind == "NumberInput":
             value = shown = float(raw)
         else:
             value = np.array([float(x) for x in (raw.replace(",", " ").split() if isinstance(raw, str) else raw)])
             shown = value.tolist()
         self.stale, self.seen = self.seen, value
-        self.panel.post("gui", _apply(self.placed, "setter", value), **self._about(value=shown))
+        self._post("setter", value, shown)
 
     def sync(self, value: Any) -> None:
         """Show the controller's value when it changed by itself (not what the user just typed)."""
@@ -123,12 +118,12 @@ class _Widget:
         if _same(value, self.seen):
             return
         self.seen = value
-        el = self.placed.element
-        if isinstance(el, Label):
+        kind = self.el.kind
+        if kind == "Label":
             self.handle.content = value
-        elif isinstance(el, (Checkbox, NumberInput)):
+        elif kind in ("Checkbox", "NumberInput"):
             self.handle.value = value
-        elif isinstance(el, ArrayInput):
+        elif kind == "ArrayInput":
             self.handle.value = _text(value) if isinstance(self.handle.value, str) else tuple(float(x) for x in value)
 
     def remove(self) -> None:
@@ -143,10 +138,10 @@ def _text(v: np.ndarray) -> str:
 class ElementFolders:
     """Every element of ``ctl.gui`` in its folder; see the module docstring."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, rings: PlotRings) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi) -> None:
         self.panel = panel
         self.gui = gui
-        self.rings = rings
+        self.rings: dict[int, Ring] = {}  # Plot element token -> its rows
         self.key: tuple[int, int] | None = None
         self.folders: dict[tuple[str, ...], Any] = {}
         self.widgets: list[_Widget] = []
@@ -158,7 +153,7 @@ class ElementFolders:
             self.key = key
             self._rebuild(frame)
             return
-        for widget, value in zip(self.widgets, (v for p, v in zip(frame.placed, frame.values) if not isinstance(p.element, Arrow))):
+        for widget, value in zip(self.widgets, (v for e, v in zip(frame.elements, frame.values) if e.kind != "Arrow")):
             widget.sync(value)
 
     def _folder(self, category: tuple[str, ...]) -> Any:
@@ -179,20 +174,33 @@ class ElementFolders:
         for category in sorted(self.folders, key=len, reverse=True):
             self.folders[category].remove()
         self.folders, self.widgets = {}, []
-        for placed, value in zip(frame.placed, frame.values):
-            if isinstance(placed.element, Arrow):
+        for el, value in zip(frame.elements, frame.values):
+            if el.kind == "Arrow":
                 continue
-            with self._folder(placed.category):
-                self.widgets.append(_Widget(self.panel, self.gui, placed, value))
+            with self._folder(el.category):
+                self.widgets.append(_Widget(self.panel, self.gui, el, value))
+        plots = {e.token for e in frame.elements if e.kind == "Plot"}
+        self.rings = {t: r for t, r in self.rings.items() if t in plots}
+
+    def extend_plots(self, rows: dict[int, np.ndarray]) -> None:
+        """The Plot elements' rows of one frame (element token -> (n, 1 + series))."""
+        for token, new in rows.items():
+            ring = self.rings.get(token)
+            if ring is None or ring.columns != new.shape[1]:
+                ring = self.rings[token] = Ring(new.shape[1])
+            ring.extend(new)
+
+    def clear_plots(self) -> None:
+        self.rings = {}
 
     def update_plots(self) -> None:
-        """New data for the Plot elements (render thread, at the plot rate)."""
+        """New data for the Plot elements (at the plot rate)."""
         for widget in self.widgets:
-            if not isinstance(widget.placed.element, Plot):
+            if widget.el.kind != "Plot":
                 continue
-            ring = self.rings.get(widget.placed)
+            ring = self.rings.get(widget.el.token)
             if ring is None:
                 continue
-            rows = ring.window(PLOT_POINTS)
+            rows = ring.window(widget.el.window, PLOT_POINTS)
             if len(rows) >= 2:
                 widget.handle.data = tuple(rows[:, i] for i in range(rows.shape[1]))

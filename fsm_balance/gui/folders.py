@@ -3,9 +3,10 @@
 What states, tasks and components register in ``ctl.gui`` is rendered by
 :mod:`fsm_balance.gui.elements`, in folders of their own.
 
-Every user action is posted with ``ctl.post(kind, apply, **data)`` and applied by the next
-tick, so it is ordered and logged like a scripted one; callbacks never touch the controller.
-``update(snap)`` runs on the render thread and only writes GUI handles. Values the controller
+They live in the panel process. Every user action is sent to the control process as a command
+(``panel.post(kind, extra, **data)``, see :mod:`fsm_balance.gui.commands`), which posts it with
+``ctl.post`` to be applied by the next tick, so it is ordered and logged like a scripted one.
+``update(snap)`` runs on the panel process's main thread and only writes GUI handles. Values the controller
 changes by itself (a state setting a weight, a new target) are pushed to the widgets; values
 the user types are posted. Server-side assignments fire the callbacks too (``client is None``):
 those are ignored.
@@ -22,18 +23,18 @@ import numpy as np
 import viser
 import viser.transforms as vtf
 
-from fsm_balance.gui.host import PanelError
+from fsm_balance.gui.rings import Ring
 from fsm_balance.gui.scene import FORCE_SCALE, node_name
-from fsm_balance.gui.snapshot import PlotBuffer, Snapshot, TaskView
+from fsm_balance.gui.snapshot import PlotRows, Snapshot, TaskView
 
 if TYPE_CHECKING:
-    from fsm_balance.control.controller import Controller
-    from fsm_balance.gui.panel import Panel
+    from fsm_balance.gui.view import PanelView
 
 PUSH_DIRECTIONS = ("forward", "backward", "left", "right", "free")
 PLOT_WINDOW = 10.0  # [s]
 PLOT_POINTS = 400
 EVAL_PERIOD = 0.5  # [s] how often task errors are refreshed
+TARGET_TIMEOUT = 1.0  # [s] a gizmo pose sent and not yet seen in a snapshot is given up after this
 
 
 def _set(handle: Any, attr: str, value: Any) -> None:
@@ -46,32 +47,10 @@ def _from_user(event: Any) -> bool:
     return getattr(event, "client", None) is not None
 
 
-def push_force(q: np.ndarray, direction: str, magnitude: float, free: tuple[float, float, float]) -> np.ndarray:
-    """World force [N]: the presets are in the robot's heading frame (base yaw), ``free`` is a world direction."""
-    if direction == "free":
-        d = np.asarray(free, dtype=float)
-    else:
-        x, y, z, w = (float(v) for v in q[3:7])
-        yaw = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
-        forward, left = np.array([math.cos(yaw), math.sin(yaw), 0.0]), np.array([-math.sin(yaw), math.cos(yaw), 0.0])
-        d = {"forward": forward, "backward": -forward, "left": left, "right": -left}[direction]
-    norm = float(np.linalg.norm(d))
-    if not norm > 0.0 or not math.isfinite(norm):
-        raise PanelError("push direction must be a non-zero vector")
-    return magnitude * d / norm
-
-
-def _task(ctl: Controller, name: str) -> Any:
-    for t in ctl.solver.tasks:
-        if t.name == name:
-            return t
-    raise KeyError(f"task '{name}' is no longer active")
-
-
 class FsmFolder:
     """Current/next state, Next state (StepByStep), Force transition, Interrupt, Pause/Resume, Reset."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, states: list[str], initial: str) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi, states: list[str], initial: str) -> None:
         self.panel = panel
         with gui.add_folder("FSM"):
             self.current = gui.add_text("Current state", initial_value="", disabled=True)
@@ -86,15 +65,15 @@ class FsmFolder:
             self.pause_button = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE, hint="freeze the control loop and the physics")
             self.reset_button = gui.add_button("Reset", color="red", icon=viser.Icon.REFRESH,
                                                hint="restart the scenario from its initial state")
-        self.next_button.on_click(lambda _e: panel.post("next", lambda c: c.next_state()))
+        self.next_button.on_click(lambda _e: panel.post("next"))
         self.force_button.on_click(self._force)
-        self.interrupt_button.on_click(lambda _e: panel.post("interrupt", lambda c: c.interrupt()))
+        self.interrupt_button.on_click(lambda _e: panel.post("interrupt"))
         self.pause_button.on_click(lambda _e: panel.set_paused(not panel.paused))
         self.reset_button.on_click(lambda _e: panel.request_reset())
 
     def _force(self, _event: Any) -> None:
         name = str(self.choice.value)
-        self.panel.post("force_transition", lambda c: c.force_transition(name), state=name)
+        self.panel.post("force_transition", state=name)
 
     def update(self, snap: Snapshot) -> None:
         main = snap.fsm[0] if snap.fsm else None
@@ -124,7 +103,7 @@ class FsmFolder:
 class PushFolder:
     """A push like a scripted perturbation: body, direction, magnitude, duration."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, bodies: list[str], default_body: str) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi, bodies: list[str], default_body: str) -> None:
         self.panel = panel
         with gui.add_folder("Push"):
             self.body = gui.add_dropdown("Body", options=bodies, initial_value=default_body)
@@ -147,18 +126,14 @@ class PushFolder:
                 event.client.add_notification("Push", "needs a magnitude > 0, a duration > 0 and a non-zero direction",
                                               color="red", auto_close_seconds=4.0)
             return
-
-        def apply(c: Any) -> None:
-            c.push(body, push_force(c.observation.q, direction, magnitude, free), (0.0, 0.0, 0.0), duration, source="panel")
-
-        self.panel.post("push", apply, body=body, direction=direction, magnitude=magnitude, duration=duration,
+        self.panel.post("push", body=body, direction=direction, magnitude=magnitude, duration=duration,
                         free=list(free))
 
 
 class _TaskEntry:
     """One task's sub-folder: weight, stiffness, damping, error, and its target gizmo."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, view: TaskView) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi, view: TaskView) -> None:
         self.panel = panel
         self.name = view.name
         self.kind = view.target
@@ -173,13 +148,11 @@ class _TaskEntry:
             }
             self.eval = gui.add_text("Error", initial_value=f"{view.eval:.4g}", disabled=True)
             self.show_gizmo = gui.add_checkbox("Target gizmo", initial_value=True) if self.kind else None
-        setters = {"weight": "set_weight", "stiffness": "set_stiffness", "damping": "set_damping"}
         for key, handle in self.inputs.items():
-            handle.on_update(self._make_setter(key, setters[key]))
+            handle.on_update(self._make_setter(key))
         self.gizmo = None
         self.dragging = False
-        self.pending: tuple[np.ndarray, np.ndarray] | None = None
-        self.posted = False
+        self.sent: tuple[np.ndarray, float] | None = None  # the last position sent [m] and when, until a snapshot shows it
         self.seen_target = (view.position, view.rotation)
         if self.kind:
             rotation = view.rotation if view.rotation is not None else np.eye(3)
@@ -194,14 +167,13 @@ class _TaskEntry:
                 toggle.on_update(lambda _e: _set(gizmo, "visible", bool(toggle.value)))
         self.last_eval = time.monotonic()
 
-    def _make_setter(self, key: str, method: str) -> Callable[[Any], None]:
+    def _make_setter(self, key: str) -> Callable[[Any], None]:
         name = self.name
 
         def on_update(event: Any) -> None:
             if not _from_user(event):
                 return
-            value = float(event.target.value)
-            self.panel.post("set_task", lambda c: getattr(_task(c, name), method)(value), task=name, **{key: value})
+            self.panel.post("set_task", task=name, **{key: float(event.target.value)})
 
         return on_update
 
@@ -209,27 +181,21 @@ class _TaskEntry:
         self.dragging = event.phase != "end"
         if event.phase == "start":
             return
-        self.pending = (np.array(event.target.position, dtype=float), np.array(event.target.wxyz, dtype=float))
-        if not self.posted:
-            self.posted = True
-            self.panel.post("set_task_target", self._apply_target, task=self.name, target=self.kind)
+        position = np.array(event.target.position, dtype=float)
+        self.sent = (position, time.monotonic())
+        self.panel.post("set_task_target", {"position": position, "wxyz": np.array(event.target.wxyz, dtype=float)},
+                        task=self.name, target=self.kind)
 
-    def _apply_target(self, c: Any) -> None:
-        """Control thread: the latest gizmo pose becomes the task target (one command per tick at most)."""
-        self.posted = False
-        if self.pending is None:
-            return
-        position, wxyz = self.pending
-        task = _task(c, self.name)
-        rotation = vtf.SO3(wxyz).as_matrix()
-        if self.kind == "pose":
-            task.set_target_pose(rotation, position)
-        elif self.kind == "position":
-            task.set_target_pose(position=position)
-        elif self.kind == "orientation":
-            task.set_target_pose(rotation=rotation)
-        elif self.kind == "com":
-            task.set_target(position)
+    def _in_flight(self, view: TaskView) -> bool:
+        """True while a sent gizmo pose has not reached the snapshots yet (the gizmo must not jump back)."""
+        if self.sent is None:
+            return False
+        position, when = self.sent
+        arrived = view.position is not None and np.allclose(view.position, position, atol=1e-4)
+        if arrived or time.monotonic() - when > TARGET_TIMEOUT:
+            self.sent = None
+            return False
+        return True
 
     def sync(self, view: TaskView) -> None:
         for key, handle in self.inputs.items():
@@ -245,7 +211,7 @@ class _TaskEntry:
             return
         changed = any(a is not None and (b is None or not np.allclose(a, b, atol=1e-4))
                       for a, b in zip((view.position, view.rotation), self.seen_target))
-        if changed and not self.posted:
+        if changed and not self._in_flight(view):
             self.seen_target = (view.position, view.rotation)
             if view.position is not None:
                 self.gizmo.position = view.position
@@ -268,7 +234,7 @@ def _step(value: float) -> float:
 class TasksFolder:
     """The solver's active tasks; rebuilt when the set changes (a state starts or ends)."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi) -> None:
         self.panel = panel
         self.gui = gui
         self.folder = gui.add_folder("Tasks", expand_by_default=False)
@@ -295,9 +261,11 @@ class PlotsFolder:
 
     COLORS = ("#e6194b", "#3cb44b", "#4363d8", "#f58231", "#911eb4", "#42d4f4", "#f032e6", "#9a6324")
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi, buffer: PlotBuffer, half_extents: dict[str, tuple[float, float]]) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi, rows: Ring, surfaces: list[str],
+                 half_extents: dict[str, tuple[float, float]]) -> None:
         self.gui = gui
-        self.buffer = buffer
+        self.rows = rows  # PlotRows' columns, fed by the frames
+        self.surfaces = list(surfaces)
         self.half_extents = half_extents
         self.folder = gui.add_folder("Plots", expand_by_default=False)
         with self.folder:
@@ -336,21 +304,21 @@ class PlotsFolder:
             self.force_plot = self._plot("Normal force [N]", surfaces, colors) if surfaces else None
 
     def update(self, snap: Snapshot) -> None:
-        surfaces = tuple(c.surface for c in snap.contacts if c.surface in self.buffer.surfaces)
+        surfaces = tuple(c.surface for c in snap.contacts if c.surface in self.surfaces)
         if surfaces != self.key:
             self.key = surfaces
             self._rebuild(surfaces)
         if not self.live.value:
             return
-        rows = self.buffer.window(PLOT_WINDOW, PLOT_POINTS)
+        rows = self.rows.window(PLOT_WINDOW, PLOT_POINTS)
         if len(rows) < 2:
             return
         t = rows[:, 0]
         self.com.data = (t, *(1e3 * rows[:, 1 + i] for i in range(3)))
-        per = len(PlotBuffer.PER_SURFACE)
+        per = len(PlotRows.PER_SURFACE)
         forces = []
         for s in surfaces:
-            o = 4 + per * self.buffer.surfaces.index(s)
+            o = 4 + per * self.surfaces.index(s)
             hx, hy = (1e3 * v for v in self.half_extents[s])
             ones = np.ones_like(t)
             self.contact_plots[s].data = (t, 1e3 * rows[:, o], 1e3 * rows[:, o + 1], hx * ones, -hx * ones, hy * ones, -hy * ones)
@@ -362,7 +330,7 @@ class PlotsFolder:
 class SceneFolder:
     """What the 3D view shows."""
 
-    def __init__(self, panel: Panel, gui: viser.GuiApi) -> None:
+    def __init__(self, panel: PanelView, gui: viser.GuiApi) -> None:
         with gui.add_folder("Scene", expand_by_default=False):
             self.ghost = gui.add_checkbox("Control robot (ghost)", initial_value=False,
                                           hint="the QP's robot, integrated from the QP (position mode) or the observed one")

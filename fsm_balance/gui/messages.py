@@ -2,9 +2,11 @@
 commands), every WARNING or ERROR logged under ``fsm_balance.*``, and the panel's own problem
 (an invalid scenario edit under ``--watch``, shown until it is fixed).
 
-Threads: :class:`MessageLog` is fed from the tick (:class:`ControllerMessages`, a tick hook),
-from any thread that logs (:class:`PanelLogHandler`) and from the runner (:meth:`MessageLog.set_problem`);
-the render thread reads it through :meth:`MessageLog.since`. The same (level, text) repeated
+Threads: :class:`MessageLog` lives in the control process; it is fed from the tick
+(:class:`ControllerMessages`, a tick hook), from any thread that logs (:class:`PanelLogHandler`;
+the panel process's records are logged again there) and from the runner
+(:meth:`MessageLog.set_problem`); the panel's sender thread reads it through
+:meth:`MessageLog.since` and sends what changed to the panel process's :class:`MessagesFolder`. The same (level, text) repeated
 within :data:`REPEAT_WINDOW` from the same source is one entry with a count, so a flood stays
 readable; from another source (the controller logs a failed panel command and puts it in
 ``ctl.messages``) it is the same message, shown once.
@@ -19,9 +21,9 @@ from collections import deque
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
-import viser
-
 if TYPE_CHECKING:
+    import viser
+
     from fsm_balance.fsm.host import FsmHost
 
 KEEP = 200  # messages kept
@@ -115,21 +117,21 @@ class PanelLogHandler(logging.Handler):
 
 
 class MessagesFolder:
-    """The problem (bold, red) and the newest messages; a notification per new message in every open tab."""
+    """The problem (bold, red) and the newest messages; a notification per new message in every open tab.
 
-    def __init__(self, server: viser.ViserServer, gui: viser.GuiApi, log: MessageLog) -> None:
-        self.server, self.log = server, log
+    Fed (panel process) with what :meth:`MessageLog.since` returned in the control process."""
+
+    def __init__(self, server: viser.ViserServer, gui: viser.GuiApi) -> None:
+        self.server = server
         with gui.add_folder("Messages"):
             self.problem = gui.add_markdown("", visible=False)
             self.list = gui.add_markdown("*no messages*")
-        self.serial = 0
-        self._notified = log.serial  # messages before this folder existed are listed, not notified
+        self._notified: int | None = None  # messages before this folder's first update are listed, not notified
 
-    def update(self) -> None:
-        serial, new, shown, problem = self.log.since(self.serial)
-        if serial == self.serial:
-            return
-        self.serial = serial
+    def update(self, since: tuple[int, list[Entry], list[Entry], str | None]) -> None:
+        serial, new, shown, problem = since
+        if self._notified is None:
+            self._notified, new = serial, []
         self.problem.content = "**⛔ " + _escape(problem).replace("\n", "  \n") + "**" if problem else ""
         self.problem.visible = bool(problem)
         self.list.content = "  \n".join(_line(e) for e in shown) or "*no messages*"

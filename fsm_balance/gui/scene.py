@@ -25,25 +25,15 @@ websocket client connected, 2 vCPUs (``benchmarks/bench_panel.py``); per 25 Hz f
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import mujoco
 import numpy as np
 import viser
 
-from fsm_balance.gui.host import PanelError
 from fsm_balance.gui.snapshot import ContactView, Snapshot
-from fsm_balance.sim.scene import (
-    VISUAL_GROUP,
-    SceneInfo,
-    build_scene,
-    qpos_from_pinocchio,
-)
-
-if TYPE_CHECKING:  # the controller imports MuJoCo and the whole stack
-    from fsm_balance.control.controller import Controller
+from fsm_balance.sim.scene import VISUAL_GROUP, SceneInfo, qpos_from_pinocchio
 
 FORCE_SCALE = 0.001  # [m/N] length of a force arrow
 PUSH_SCALE = 0.002  # [m/N] length of a push arrow
@@ -56,16 +46,6 @@ COP_COLOR = (200, 0, 160)
 PUSH_COLOR = (255, 40, 40)
 POSITION_EPS = 2e-4  # [m] a body that moved less than this since it was last sent is not re-sent
 ROTATION_EPS = 1e-6  # 1 - |<q_sent, q>| (about 0.16 degrees)
-
-
-def build_display_model(ctl: Controller) -> tuple[mujoco.MjModel, SceneInfo]:
-    """The simulator's scene with the URDF visual meshes; body order identical to ``ctl.sim.model``."""
-    cfg = dataclasses.replace(ctl.sim.config, visual_meshes=True)
-    model, info = build_scene(ctl.module, cfg, ctl.sim.environment, ctl.robot.standing_q())
-    sim_model = ctl.sim.model
-    if model.nbody != sim_model.nbody or any(model.body(i).name != sim_model.body(i).name for i in range(model.nbody)):
-        raise PanelError("the display scene's bodies differ from the simulator's; cannot draw the simulated world")
-    return model, info
 
 
 def convex_hull_2d(points: np.ndarray) -> np.ndarray:
@@ -322,11 +302,10 @@ class Overlays:
     def _elements(self, snap: Snapshot) -> None:
         """The Arrow elements of ``ctl.gui`` (force arrows hidden with the contact forces)."""
         drawn = set()
-        for placed, value in snap.gui.arrows():
-            el = placed.element
+        for el, value in snap.gui.arrows():
             if el.force and not self.show_forces:
                 continue
-            name = "element_" + node_name("_".join((*placed.category, el.name)))
+            name = "element_" + node_name("_".join((*el.category, el.name)))
             if el.force:
                 points = [[value.origin - FORCE_SCALE * value.vector, value.origin]]
             else:

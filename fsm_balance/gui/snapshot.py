@@ -1,29 +1,33 @@
 """What the panel reads of the controller: a snapshot taken inside the tick, and plot samples.
 
-The render thread never reads the controller. :class:`Sampler` is one of ``ctl.tick_hooks``:
-at the end of every tick it appends one row of plot samples (a few microseconds) and samples
-the Plot elements of ``ctl.gui``, and, when the render thread has asked for one, it copies what
-a frame needs into an immutable :class:`Snapshot` (tens of microseconds, at the render rate
-only), the values of the ``ctl.gui`` elements read by their getters included.
+The panel process never reads the controller. :class:`Sampler` is one of ``ctl.tick_hooks`` of
+the control process: at the end of every tick it appends one row of plot samples (a few
+microseconds) and samples the Plot elements of ``ctl.gui``, and, when the panel process has
+asked for one, it copies what a frame needs into an immutable, picklable :class:`Snapshot` (tens
+of microseconds, at the render rate only), the values of the ``ctl.gui`` elements read by their
+getters included, and hands it with the plot rows since the last one (a :class:`Frame`) to
+``send``, which queues it for the sender thread: the tick never waits for the panel process.
 """
 
 from __future__ import annotations
 
 import threading
+from collections import deque
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 
 from fsm_balance.control.metrics import cop_in_surface
-from fsm_balance.gui.element_values import GuiFrame, PlotRings, read_values
+from fsm_balance.gui.element_values import ElementReader, GuiFrame, PlotSampler
+from fsm_balance.gui.rings import PLOT_HISTORY
 from fsm_balance.solver.task import FrameTask, Task
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
 
 MIN_NORMAL_FORCE = 5.0  # [N] below this a contact counts as lifted (same as the metrics)
-PLOT_HISTORY = 2400  # ticks kept for the live plots (12 s at 5 ms)
 
 
 @dataclass(frozen=True)
@@ -87,7 +91,7 @@ class FsmView:
 class Snapshot:
     """Everything one rendered frame needs, copied inside the tick."""
 
-    generation: int  # bumped by Panel.attach (a reset controller)
+    generation: int  # bumped by Panel.attach / rebuild (a new controller)
     time: float  # [s] simulated
     ticks: int
     late_ticks: int
@@ -120,7 +124,7 @@ def _task_view(task: Task) -> TaskView:
                     float(task.eval()), target, position, rotation)
 
 
-def capture(ctl: Controller, generation: int) -> Snapshot:
+def capture(ctl: Controller, generation: int, reader: ElementReader) -> Snapshot:
     """Copy what a frame needs out of the controller (call from the control thread only)."""
     sim, data = ctl.sim, ctl.sim.data
     sites = sim.info.surface_sites
@@ -146,27 +150,20 @@ def capture(ctl: Controller, generation: int) -> Snapshot:
         com=np.array(ctl.real.com(), dtype=float),
         com_reference=None if ctl.com_reference is None else np.array(ctl.com_reference, dtype=float),
         contacts=tuple(contacts), fsm=fsm, tasks=tuple(_task_view(t) for t in ctl.solver.tasks),
-        gui=read_values(ctl.gui), pushes=pushes,
+        gui=reader.read(ctl.gui), pushes=pushes,
     )
 
 
-class PlotBuffer:
-    """A ring of per-tick samples: time, CoM error (3), then per surface CoP x/y and normal force."""
+class PlotRows:
+    """Per-tick samples: time, CoM error (3) [m], then per surface CoP x/y [m] and normal force [N];
+    kept (at most ``history``) until :meth:`drain`."""
 
     PER_SURFACE = ("cop_x", "cop_y", "fn")
 
     def __init__(self, surfaces: list[str], history: int = PLOT_HISTORY) -> None:
         self.surfaces = list(surfaces)
         self.columns = 4 + len(self.PER_SURFACE) * len(self.surfaces)
-        self._rows = np.full((history, self.columns), np.nan)
-        self._next = 0
-        self._count = 0
-        self._lock = threading.Lock()
-
-    def clear(self) -> None:
-        with self._lock:
-            self._rows[:] = np.nan
-            self._next = self._count = 0
+        self._pending: deque[np.ndarray] = deque(maxlen=history)
 
     def append(self, ctl: Controller) -> None:
         """One row from the tick that just ran (control thread)."""
@@ -181,58 +178,53 @@ class PlotBuffer:
                 if sample.normal_force > MIN_NORMAL_FORCE:
                     row[o], row[o + 1] = sample.cop
                 row[o + 2] = sample.normal_force
-        with self._lock:
-            self._rows[self._next] = row
-            self._next = (self._next + 1) % len(self._rows)
-            self._count = min(self._count + 1, len(self._rows))
+        self._pending.append(row)
 
-    def window(self, seconds: float, max_points: int) -> np.ndarray:
-        """The last ``seconds`` of samples, oldest first, decimated to at most ``max_points`` rows."""
-        with self._lock:
-            n = self._count
-            rows = np.roll(self._rows, -self._next, axis=0)[len(self._rows) - n:] if n else self._rows[:0]
-        if n == 0:
-            return rows
-        rows = rows[rows[:, 0] >= rows[-1, 0] - seconds]
-        step = max(1, int(np.ceil(len(rows) / max_points)))
-        return rows[::-1][::step][::-1]
+    def drain(self) -> np.ndarray:
+        """(n, columns) the rows since the last drain, oldest first."""
+        rows = np.array(self._pending).reshape(-1, self.columns)
+        self._pending.clear()
+        return rows
+
+
+@dataclass(frozen=True)
+class Frame:
+    """What goes to the panel process per snapshot: the snapshot and the plot rows since the last one."""
+
+    snapshot: Snapshot
+    rows: np.ndarray  # (n, PlotRows.columns)
+    element_rows: dict[int, np.ndarray]  # Plot element token -> (n, 1 + series)
 
 
 class Sampler:
-    """The panel's tick hook: plot samples every tick, a snapshot when the render thread asks."""
+    """The panel's tick hook: plot samples every tick, a :class:`Frame` to ``send`` when the panel process asks."""
 
-    def __init__(self, surfaces: list[str]) -> None:
-        self.plots = PlotBuffer(surfaces)
-        self.element_plots = PlotRings()  # the Plot elements of ctl.gui
+    def __init__(self, surfaces: list[str], send: Callable[[Frame], None]) -> None:
+        self.rows = PlotRows(surfaces)
+        self.plots = PlotSampler()  # the Plot elements of ctl.gui
+        self.reader = ElementReader()
         self.generation = 0
+        self.send = send
         self._want = threading.Event()
-        self._cv = threading.Condition()
-        self._latest: Snapshot | None = None
 
     def __call__(self, ctl: Controller) -> None:
-        self.plots.append(ctl)
-        self.element_plots.append(ctl.gui, ctl.time)
+        self.rows.append(ctl)
+        self.plots.append(ctl.gui, ctl.time)
         if self._want.is_set():
             self._want.clear()
             self.publish(ctl)
 
     def publish(self, ctl: Controller) -> None:
         """Take a snapshot now (control thread, or the runner thread between ticks)."""
-        snap = capture(ctl, self.generation)
-        with self._cv:
-            self._latest = snap
-            self._cv.notify_all()
+        snap = capture(ctl, self.generation, self.reader)
+        self.send(Frame(snap, self.rows.drain(), self.plots.drain()))
+
+    def restart(self) -> None:
+        """A new controller (after Reset): a new generation, the pending samples dropped."""
+        self.generation += 1
+        self.rows.drain()
+        self.plots.clear()
 
     def request(self) -> None:
-        """Ask the next tick for a snapshot (render thread)."""
+        """Ask the next tick for a snapshot (the receiver thread, for the panel process)."""
         self._want.set()
-
-    def latest(self) -> Snapshot | None:
-        with self._cv:
-            return self._latest
-
-    def wait(self, after: Snapshot | None, timeout: float) -> Snapshot | None:
-        """A snapshot newer than ``after``, or the latest one after ``timeout`` [s] (paused loop)."""
-        with self._cv:
-            self._cv.wait_for(lambda: self._latest is not after, timeout)
-            return self._latest

@@ -112,8 +112,9 @@ def panel_run(tmp_path: Path) -> Iterator[Any]:
 
 
 @contextmanager
-def in_process_panel(ctl: Any) -> Iterator[tuple[Any, Any]]:
-    """The panel on ``ctl`` in this process (free port) with one websocket client: (panel, client)."""
+def live_panel(ctl: Any) -> Iterator[tuple[Any, Any]]:
+    """The panel on ``ctl`` driven from this process (free port; viser in its panel process) with one
+    websocket client: (panel, client). The test ticks ``ctl`` itself, as the runner would."""
     from ws_client import ViserWsClient
 
     from fsm_balance.gui.panel import Panel

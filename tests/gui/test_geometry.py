@@ -8,11 +8,12 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from fsm_balance.gui.folders import push_force
+from fsm_balance.gui.commands import push_force
 from fsm_balance.gui.host import PanelError
 from fsm_balance.gui.scene import convex_hull_2d, support_polygon
 from fsm_balance.control.metrics import ContactSample
-from fsm_balance.gui.snapshot import ContactView, PlotBuffer
+from fsm_balance.gui.rings import Ring
+from fsm_balance.gui.snapshot import ContactView, PlotRows
 
 
 def _foot(x: float, y: float, fz: float = 300.0, torque: tuple[float, float, float] = (0.0, 0.0, 0.0)) -> ContactView:
@@ -62,16 +63,20 @@ def test_free_push_direction_is_a_normalised_world_vector() -> None:
         push_force(q, "free", 10.0, (0.0, 0.0, 0.0))
 
 
-def test_plot_buffer_window_and_decimation() -> None:
-    buf = PlotBuffer(["LeftFoot"], history=100)
+def test_plot_rows_in_batches_and_the_ring_window() -> None:
+    rows, ring = PlotRows(["LeftFoot"], history=100), Ring(PlotRows(["LeftFoot"]).columns, history=100)
     real = SimpleNamespace(com=lambda: np.array([0.1, 0.0, 0.8]))
     sample = ContactSample(np.array([0.01, -0.02]), 0.05, 0.1, 300.0)
     for i in range(150):
         ctl = SimpleNamespace(time=0.01 * i, com_reference=np.array([0.0, 0.0, 0.8]), real=real, contact_samples={"LeftFoot": sample})
-        buf.append(ctl)
-    rows = buf.window(0.5, 1000)
-    assert rows[0, 0] == pytest.approx(0.99) and rows[-1, 0] == pytest.approx(1.49)  # oldest first, last 0.5 s
-    np.testing.assert_allclose(rows[-1, 1:], [0.1, 0.0, 0.0, 0.01, -0.02, 300.0])
-    assert len(buf.window(10.0, 10)) <= 10 and buf.window(10.0, 10)[-1, 0] == pytest.approx(1.49)
-    buf.clear()
-    assert len(buf.window(1.0, 10)) == 0
+        rows.append(ctl)
+        if i % 40 == 39 or i == 149:  # a frame takes the rows since the last one
+            ring.extend(rows.drain())
+    assert len(rows.drain()) == 0
+    window = ring.window(0.5, 1000)
+    assert window[0, 0] == pytest.approx(0.99) and window[-1, 0] == pytest.approx(1.49)  # oldest first, last 0.5 s
+    np.testing.assert_allclose(window[-1, 1:], [0.1, 0.0, 0.0, 0.01, -0.02, 300.0])
+    assert len(ring.window(10.0, 1000)) == 100  # the ring keeps its history
+    assert len(ring.window(10.0, 10)) <= 10 and ring.window(10.0, 10)[-1, 0] == pytest.approx(1.49)
+    ring.clear()
+    assert len(ring.window(1.0, 10)) == 0

@@ -10,7 +10,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from conftest import in_process_panel
+from conftest import live_panel
 from ws_client import ViserWsClient
 
 SCENARIO = """\
@@ -40,7 +40,7 @@ def live(tmp_path_factory: pytest.TempPathFactory) -> Iterator[tuple[Any, Any, V
     path = Path(tmp_path_factory.mktemp("messages")) / "hello.yaml"
     path.write_text(SCENARIO)
     ctl = Controller(load_scenario(path, []))
-    with in_process_panel(ctl) as (panel, client):
+    with live_panel(ctl) as (panel, client):
         yield ctl, panel, client
 
 

@@ -42,7 +42,7 @@ def _get(port: int, path: str, cookie: str | None = None) -> http.client.HTTPRes
 
 def test_url_carries_the_token(panel: Any) -> None:
     assert panel.url == f"http://127.0.0.1:{panel.port}/?token={TOKEN}"
-    assert panel.proxy is not None and panel.server.get_port() != panel.port  # viser itself is behind the proxy
+    assert panel.viser_port is not None and panel.viser_port != panel.port  # viser itself is behind the proxy
 
 
 def test_websocket_without_or_with_a_wrong_token_is_refused(panel: Any) -> None:

@@ -9,6 +9,8 @@
   ``GuiUpdateMessage``; ``ReplayDoneMessage`` ends the initial replay.
 - The server dispatches GUI callbacks only after the client's first ``ViewerCameraMessage``.
 - A button press is ``{"type": "GuiUpdateMessage", "uuid": U, "updates": {"value": True}}``.
+- Scene nodes arrive as ``<Kind>Message`` with a ``name`` and ``props``; ``SetPositionMessage``,
+  ``SetSceneNodeVisibilityMessage`` and ``RemoveSceneNodeMessage`` change them (mirrored in ``scene``).
 """
 
 from __future__ import annotations
@@ -56,6 +58,7 @@ class ViserWsClient:
 
         self.ws = connect(url, subprotocols=[f"viser-v{viser.__version__}"], max_size=None, open_timeout=timeout)
         self.gui: dict[str, dict[str, Any]] = {}
+        self.scene: dict[str, dict[str, Any]] = {}  # node name -> type, visible, position
         self.replay_done = threading.Event()
         self.closed = False
         self._cv = threading.Condition()
@@ -100,7 +103,22 @@ class ViserWsClient:
                         entry["props"][k] = v
             elif kind == "GuiRemoveMessage":
                 self.gui.pop(m["uuid"], None)
+            else:
+                self._scene(kind, m)
             self._cv.notify_all()
+
+    def _scene(self, kind: str, m: dict[str, Any]) -> None:
+        name = m.get("name")
+        if not isinstance(name, str):
+            return
+        if "props" in m and kind.endswith("Message"):
+            self.scene[name] = {"type": kind[:-7], "visible": True, "position": None}
+        elif name in self.scene and kind == "SetPositionMessage":
+            self.scene[name]["position"] = np.asarray(m["position"], dtype=float)
+        elif name in self.scene and kind == "SetSceneNodeVisibilityMessage":
+            self.scene[name]["visible"] = bool(m["visible"])
+        elif kind == "RemoveSceneNodeMessage":
+            self.scene.pop(name, None)
 
     def _match(self, label: str, kind: str | None, within: str | None) -> str | None:
         for uuid, e in self.gui.items():

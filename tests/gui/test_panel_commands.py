@@ -1,4 +1,5 @@
-"""The panel on a real controller in this process: its widgets only post commands, the tick applies them."""
+"""The panel on a real controller driven from this process, viser in the panel process: its widgets
+only send commands, the control process posts them, and the tick applies them."""
 
 from __future__ import annotations
 
@@ -8,7 +9,7 @@ from typing import Any
 
 import numpy as np
 import pytest
-from conftest import SCENARIO, in_process_panel
+from conftest import SCENARIO, live_panel
 from ws_client import ViserWsClient
 
 
@@ -20,7 +21,7 @@ def live() -> Iterator[tuple[Any, Any, ViserWsClient]]:
     ctl = Controller(load_scenario(SCENARIO, []))
     for _ in range(5):
         ctl.tick()
-    with in_process_panel(ctl) as (panel, client):
+    with live_panel(ctl) as (panel, client):
         yield ctl, panel, client
 
 
@@ -48,7 +49,7 @@ def test_push_is_posted_not_applied(live: tuple[Any, Any, ViserWsClient]) -> Non
     client.set_value("Direction", "left", "Dropdown")
     client.click("Push")
     _drain(ctl, client, "push")
-    assert len(ctl.pushes) == before  # the GUI thread never touches the controller
+    assert len(ctl.pushes) == before  # the panel process never touches the controller
     ctl.tick()
     push = ctl.pushes[-1]
     assert push.source == "panel" and push.body == ctl.module.config.torso_body
@@ -68,7 +69,7 @@ def test_task_weight_edit_goes_through_the_tick(live: tuple[Any, Any, ViserWsCli
 
 
 def test_dragging_the_com_gizmo_moves_the_target(live: tuple[Any, Any, ViserWsClient]) -> None:
-    ctl, panel, client = live
+    ctl, _panel, client = live
     client.find("Target gizmo", "Checkbox", within="Stand_com")
     task = next(t for t in ctl.solver.tasks if t.name == "Stand_com")
     goal = task.target + np.array([0.02, -0.01, -0.03])
@@ -77,18 +78,18 @@ def test_dragging_the_com_gizmo_moves_the_target(live: tuple[Any, Any, ViserWsCl
     client.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0], "position": goal.tolist()})
     client.send({"type": "TransformControlsDragEndMessage", "name": name})
     _drain(ctl, client, "set_task_target")
-    entry = panel.tasks.entries["Stand_com"]
-    t0 = time.monotonic()
-    while entry.pending is None or not np.allclose(entry.pending[0], goal):
-        assert time.monotonic() - t0 < 10.0, "the gizmo update did not arrive"
-        time.sleep(0.01)
     assert not np.allclose(task.target, goal)
     ctl.tick()
     np.testing.assert_allclose(task.target, goal)
-    t0 = time.monotonic()
-    while panel.tasks.entries["Stand_com"].dragging:  # the drag's end releases the gizmo to follow the target again
-        assert time.monotonic() - t0 < 10.0, "drag never ended"
-        time.sleep(0.01)
+    assert sum(cmd["command"] == "set_task_target" for cmd in ctl.events if cmd["kind"] == "panel") >= 1
+    moved = goal + np.array([0.0, 0.03, 0.0])  # the drag has ended: the gizmo follows the target again
+    task.set_target(moved)
+
+    def shown(c: ViserWsClient) -> bool:
+        node = c.scene.get(name)
+        return node is not None and node["position"] is not None and bool(np.allclose(node["position"], moved, atol=1e-4))
+
+    _tick_until(ctl, lambda: shown(client))
 
 
 def test_next_state_and_force_transition_are_posted(live: tuple[Any, Any, ViserWsClient]) -> None:
@@ -120,7 +121,7 @@ def test_next_state_and_force_transition_are_posted(live: tuple[Any, Any, ViserW
 
 
 def test_pause_and_reset_are_panel_flags(live: tuple[Any, Any, ViserWsClient]) -> None:
-    _ctl, panel, client = live
+    _ctl, panel, client = live  # the flags are the control process's: the runner reads them between ticks
     client.click("Pause")
     assert client.wait_for(lambda c: c._match("Resume", "Button", None) is not None, 10.0)
     assert panel.paused
@@ -165,7 +166,7 @@ class _Component:
 
 
 def test_gui_elements_render_and_edits_go_through_the_tick(live: tuple[Any, Any, ViserWsClient]) -> None:
-    ctl, panel, client = live
+    ctl, _panel, client = live
     comp = _Component()
     ctl.gui.add(comp, ("Mine", "Inner"), *comp.elements())
     _tick_until(ctl, lambda: client._match("Gain", "Number", "Inner") is not None)
@@ -195,9 +196,10 @@ def test_gui_elements_render_and_edits_go_through_the_tick(live: tuple[Any, Any,
         return any(e["type"] == "Markdown" and e["props"].get("_markdown") == "clicked 1 times" for e in c.gui.values())
 
     _tick_until(ctl, lambda: shown(client))  # the getter's new value reaches the browser
-    _tick_until(ctl, lambda: "element_Mine_Inner_push" in panel.overlays._arrows)
+    arrow = "/overlays/element_Mine_Inner_push"
+    _tick_until(ctl, lambda: arrow in client.scene and client.scene[arrow]["visible"])
     comp.gain = 4.0  # the component changes its value by itself: the widget follows
     _tick_until(ctl, lambda: client.value("Gain", "Number", within="Inner") == 4.0)
     ctl.gui.remove(comp)
     _tick_until(ctl, lambda: client._match("Gain", "Number", None) is None and client._match("Mine", None, None) is None)
-    _tick_until(ctl, lambda: not panel.overlays._arrows)
+    _tick_until(ctl, lambda: not client.scene[arrow]["visible"])
