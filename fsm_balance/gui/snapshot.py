@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
 
 MIN_NORMAL_FORCE = 5.0  # [N] below this a contact counts as lifted (same as the metrics)
+_NAN2, _NAN3 = [float("nan")] * 2, [float("nan")] * 3
 
 
 @dataclass(frozen=True)
@@ -163,26 +164,24 @@ class PlotRows:
     def __init__(self, surfaces: list[str], history: int = PLOT_HISTORY) -> None:
         self.surfaces = list(surfaces)
         self.columns = 4 + len(self.PER_SURFACE) * len(self.surfaces)
-        self._pending: deque[np.ndarray] = deque(maxlen=history)
+        self._pending: deque[list[float]] = deque(maxlen=history)
 
     def append(self, ctl: Controller) -> None:
-        """One row from the tick that just ran (control thread)."""
-        row = np.full(self.columns, np.nan)
-        row[0] = ctl.time
-        if ctl.com_reference is not None:
-            row[1:4] = ctl.real.com() - ctl.com_reference
-        for i, s in enumerate(self.surfaces):
-            o = 4 + len(self.PER_SURFACE) * i
+        """One row from the tick that just ran (control thread; plain floats: a few microseconds)."""
+        row = [float(ctl.time)]
+        row += _NAN3 if ctl.com_reference is None else (ctl.real.com() - ctl.com_reference).tolist()
+        for s in self.surfaces:
             sample = ctl.contact_samples.get(s)
-            if sample is not None:
-                if sample.normal_force > MIN_NORMAL_FORCE:
-                    row[o], row[o + 1] = sample.cop
-                row[o + 2] = sample.normal_force
+            if sample is None:
+                row += _NAN3
+            else:
+                fn = float(sample.normal_force)
+                row += [*(np.asarray(sample.cop, dtype=float).tolist() if fn > MIN_NORMAL_FORCE else _NAN2), fn]
         self._pending.append(row)
 
     def drain(self) -> np.ndarray:
         """(n, columns) the rows since the last drain, oldest first."""
-        rows = np.array(self._pending).reshape(-1, self.columns)
+        rows = np.array(self._pending, dtype=float).reshape(-1, self.columns)
         self._pending.clear()
         return rows
 
