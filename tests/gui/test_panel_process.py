@@ -43,3 +43,16 @@ def test_a_killed_panel_process_does_not_stop_the_loop(caplog: pytest.LogCapture
         t0 = time.monotonic()
         panel.stop()
         assert time.monotonic() - t0 < 10.0
+
+
+@pytest.mark.slow
+def test_the_run_goes_on_when_its_panel_process_is_killed(panel_run) -> None:
+    import psutil
+
+    run = panel_run(duration=4.0, log=False)
+    children = [p for p in psutil.Process(run.proc.pid).children() if "fsm_balance.gui.child" in " ".join(p.cmdline())]
+    assert len(children) == 1, children
+    children[0].kill()
+    summary = run.finish(timeout=60.0)
+    assert summary["status"] == "completed" and summary["sim_time"] == pytest.approx(4.0, abs=0.01)
+    assert "panel process ended" in run.errors()
