@@ -18,6 +18,7 @@ from __future__ import annotations
 import contextlib
 import io
 import logging
+import os
 import queue
 import signal
 import sys
@@ -39,6 +40,7 @@ from fsm_balance.gui.view import PanelView
 log = logging.getLogger("fsm_balance.gui")
 
 RENDER_HZ = 25.0
+NICE = 10  # the panel process yields the CPU to the control loop when the cores are busy
 PLOT_HZ = 5.0
 STATUS_HZ = 2.0
 
@@ -105,6 +107,7 @@ def _no_share_url(*_args: Any, **_kwargs: Any) -> None:
 def main(conn: Connection, host: str, port: int, token: str | None, spec: PanelSpec) -> None:
     """The panel process's entry point (see the module docstring)."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    os.nice(NICE)
     link = _Link(conn)
     root = logging.getLogger("fsm_balance")
     root.addHandler(_ForwardLogs(link))

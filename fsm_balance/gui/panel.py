@@ -133,8 +133,11 @@ class Panel:
         reply = self.process.await_reply(START_TIMEOUT)
         if reply[0] != "ready":
             self.process.stop()
-            detail = reply[1] if reply[0] == "error" else f"the panel process ended ({reply[0]}, exit code {reply[-1]})"
-            raise PanelError(str(detail))
+            if reply[0] == "error":
+                raise PanelError(str(reply[1]))
+            if reply[0] == "timeout":
+                raise PanelError(f"the panel process did not start within {START_TIMEOUT:g} s")
+            raise PanelError(f"the panel process ended while starting (exit code {reply[-1]}); its error is above")
         self.bound_port, self.viser_port = int(reply[1]), int(reply[2])
         self._new_sampler(spec)
         logging.getLogger(HOST_LOGGER).addHandler(self._log_handler)
@@ -189,6 +192,8 @@ class Panel:
             logging.getLogger(message[2]).log(int(message[1]), "%s", message[3])
 
     def _on_exit(self, code: int | None) -> None:
+        if self.bound_port is None:  # while starting: start() raises
+            return
         log.error("the panel process ended (exit code %s): the run goes on without the panel", code)
 
 
