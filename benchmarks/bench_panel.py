@@ -168,7 +168,7 @@ def frame_costs(ctl: Any, frames: int) -> dict[str, Any]:
     from ws_client import ViserWsClient
 
     from fsm_balance.gui.element_values import ElementReader
-    from fsm_balance.gui.snapshot import Frame, capture
+    from fsm_balance.gui.snapshot import Frame, Sampler, capture
     from fsm_balance.gui.spec import build_spec
     from fsm_balance.gui.view import PanelView
 
@@ -177,15 +177,20 @@ def frame_costs(ctl: Any, frames: int) -> dict[str, Any]:
     spec = build_spec(ctl)
     view.build(spec)
     client = ViserWsClient(f"ws://127.0.0.1:{server.get_port()}")
-    reader = ElementReader()
-    snaps = []
+    sent: list[Frame] = []
+    sampler = Sampler(list(spec.sensors), sent.append)
+    ctl.tick_hooks.append(sampler)
     for _ in range(frames):
+        sampler.request()
         for _ in range(8):  # 25 Hz frames of a 200 Hz loop
             ctl.tick()
-        snaps.append(capture(ctl, 0, reader))
-    rows = np.zeros((8, 4 + 3 * len(spec.sensors)))
+    ctl.tick_hooks.remove(sampler)
+    for frame in sent:
+        view.receive(frame)  # the plots' rings as the panel process has them
+    snaps = [frame.snapshot for frame in sent]
+    reader = ElementReader()
     out: dict[str, Any] = {"capture (in the tick)": _ms(lambda i: capture(ctl, 0, reader), frames),
-                           "pickle a frame (sender thread)": _ms(lambda i: pickle.dumps(("frame", Frame(snaps[i], rows, {}))), frames)}
+                           "pickle a frame (sender thread)": _ms(lambda i: pickle.dumps(("frame", sent[i])), frames)}
     out["world, moved bodies only (chosen)"] = _ms(lambda i: view.world.update(snaps[i]), frames)
 
     def world_all(i: int) -> None:

@@ -8,9 +8,9 @@ renders whatever elements exist, in their categories (folders). Nothing under ``
 needs to know a plugin's signals or knobs.
 
 Threading: getters are called inside the control tick only (the recorder, and the panel's
-sampler hook). Setters and callbacks of GUI elements are *not* called by the render thread: the
-panel posts them (``ctl.post``) and the next tick applies them, so a user's action is ordered and
-logged like a scripted one.
+sampler hook). Setters and callbacks of GUI elements are *not* called by the panel (it draws in a
+process of its own): the panel posts them (``ctl.post``) and the next tick applies them, so a
+user's action is ordered and logged like a scripted one.
 
 Log entry names are ``/``-separated paths (``stabilizer/dcm/error``); each becomes a rerun entity
 (``/<name>``), with one scalar series per component (``labels``), read back as ``/<name>/<label>``
