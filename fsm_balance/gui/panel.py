@@ -16,12 +16,16 @@ read the controller, and :class:`Panel` is what the runner holds:
 
 Threads of the control process: the loop (runner) owns the controller and runs the hooks; the
 sender and receiver threads (:class:`~fsm_balance.gui.process.PanelProcess`) pickle and unpickle
-messages and never read the controller. A panel process that dies is logged as an error and the
+messages and never read the controller. Once the panel is up (and after each Reset or reload) the
+heap is frozen (:func:`gc.freeze`): a full collection then scans only what the run allocated
+since, not the controller's whole object graph (tens of milliseconds, several late ticks; see
+benchmarks/README.md, "The panel at real time"); :meth:`Panel.stop` unfreezes it. A panel process that dies is logged as an error and the
 run goes on without it; :meth:`Panel.stop` always returns.
 """
 
 from __future__ import annotations
 
+import gc
 import logging
 import sys
 import threading
@@ -93,6 +97,7 @@ class Panel:
         self.sampler.restart()
         self.commands.reset()
         self._hook()
+        _freeze_heap()
 
     def rebuild(self, ctl: Controller) -> None:
         """Follow a controller of another scenario (``--watch`` reloaded it): the panel process builds
@@ -105,11 +110,14 @@ class Panel:
         if self.process.alive:
             self.process.send(("spec", spec))
             reply = self.process.await_reply(BUILD_TIMEOUT)
-            if reply[0] != "built" or reply[1] is not None:
-                raise PanelError(f"the panel could not be rebuilt: {reply[1] if len(reply) > 1 else reply[0]}")
-            self._messages_sent = -1  # the new Messages folder gets the whole list
+            if reply[0] == "timeout":
+                raise PanelError(f"the panel was not rebuilt within {BUILD_TIMEOUT:g} s")
+            if reply[0] == "built" and reply[1] is not None:
+                raise PanelError(f"the panel could not be rebuilt: {reply[1]}")
+            self._messages_sent = -1  # the new Messages folder gets the whole list (an "exit" reply: it died, logged)
         self._new_sampler(spec)
         self._hook()
+        _freeze_heap()
 
     def post(self, kind: str, apply: Any, **data: Any) -> None:
         """Queue a command on the current controller (applied at the start of its next tick)."""
@@ -142,12 +150,14 @@ class Panel:
         self._new_sampler(spec)
         logging.getLogger(HOST_LOGGER).addHandler(self._log_handler)
         self._hook()
+        _freeze_heap()
 
     def stop(self) -> None:
         """Unhook the tick, stop the panel process (terminated if it does not stop)."""
         logging.getLogger(HOST_LOGGER).removeHandler(self._log_handler)
         self._unhook()
         self.process.stop()
+        gc.unfreeze()
 
     # -- internals ---------------------------------------------------------------------------
     def _new_sampler(self, spec: PanelSpec) -> None:
@@ -195,6 +205,13 @@ class Panel:
         if self.bound_port is None:  # while starting: start() raises
             return
         log.error("the panel process ended (exit code %s): the run goes on without the panel", code)
+
+
+def _freeze_heap() -> None:
+    """Collect (the previous controller too, after a Reset), then keep what is left out of later full collections."""
+    gc.unfreeze()
+    gc.collect()
+    gc.freeze()
 
 
 def panel_token(host: str, insecure: bool) -> str | None:
