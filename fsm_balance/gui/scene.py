@@ -3,7 +3,8 @@ Arrow elements of ``ctl.gui``.
 
 Rendering choice. Measured on JVRC-1 on compliant pads (``tests/gui/step_by_step.yaml``), one
 websocket client connected, 2 vCPUs (``benchmarks/bench_panel.py``); per 25 Hz frame, median
-(p90), all of it GIL time taken from the control loop:
+(p90), when the panel still drew in the control process (all of it GIL time taken from the
+control loop; it now runs in the panel process, :mod:`fsm_balance.gui.child`):
 
 - viser's ``ViserUrdf.update_cfg``: 11.5 ms (16 ms) — yourdfpy FK, then a position and a
   rotation per joint frame. Rejected.
