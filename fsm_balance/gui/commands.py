@@ -10,7 +10,8 @@ Kinds: ``next``, ``interrupt``, ``force_transition`` (state), ``push`` (body, di
 magnitude [N], duration [s], free), ``set_task`` (task and one of weight/stiffness/damping),
 ``set_task_target`` (task, target; the gizmo's latest pose: one command per tick at most while
 it is dragged), ``gui`` (category, element, value: an element's setter or a Button's callback,
-refused when the element was replaced since the panel showed it).
+refused when another control replaced the element since the panel showed it; the same source
+registering it again under the same name and type is not a replacement: :func:`current_element`).
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ import numpy as np
 
 from fsm_balance.gui.element_values import ElementReader
 from fsm_balance.gui.host import PanelError
+from fsm_balance.telemetry import Element, Gui, Placed
 
 if TYPE_CHECKING:
     from fsm_balance.control.controller import Controller
@@ -141,12 +143,27 @@ class CommandDispatcher:
 
     def _element(self, extra: dict[str, Any]) -> Apply:
         category, name, call = tuple(extra["category"]), str(extra["name"]), str(extra["call"])
-        element = self.reader().element(int(extra["token"]))
+        shown = self.reader().element(int(extra["token"]))
         args = (extra["value"],) if call == "setter" else ()
 
         def apply(c: Controller) -> None:
-            if element is None or c.gui.find(category, name) is not element:
-                raise KeyError(f"GUI element '{'/'.join(category)}/{name}' was replaced")
-            getattr(element, call)(*args)
+            getattr(current_element(c.gui, shown, category, name), call)(*args)
 
         return apply
+
+
+def current_element(gui: Gui, shown: Placed | None, category: tuple[str, ...], name: str) -> Element:
+    """The element a panel action on ``shown`` (the element its widget was made for) reaches now.
+
+    The same element, or the one its own source registered again under the same category, name
+    and type (a component re-registers its whole folder at every reference capture: a click on
+    "Recompute gain" made a moment before must still recompute). Anything else was replaced by
+    another control: KeyError, the action is refused."""
+    current = next((p for p in gui.elements() if p.category == category and p.element.name == name), None)
+    if shown is None or current is None:
+        raise KeyError(f"GUI element '{'/'.join(category)}/{name}' was replaced")
+    if current.element is shown.element:
+        return current.element
+    if current.source is shown.source and type(current.element) is type(shown.element):
+        return current.element
+    raise KeyError(f"GUI element '{'/'.join(category)}/{name}' was replaced")

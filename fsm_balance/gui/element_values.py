@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from fsm_balance.gui.rings import PLOT_HISTORY
-from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Element, Gui, Label, NumberInput, Placed, Plot
+from fsm_balance.telemetry import Arrow, ArrayInput, Button, Checkbox, Gui, Label, NumberInput, Placed, Plot
 
 log = logging.getLogger("fsm_balance.gui")
 
@@ -118,7 +118,7 @@ class ElementReader:
         self._key: tuple[int, int] | None = None
         self._placed: tuple[Placed, ...] = ()
         self._views: tuple[ElementView, ...] = ()
-        self._elements: dict[int, Element] = {}  # token -> element, this version's and the previous one's
+        self._elements: dict[int, Placed] = {}  # token -> placed element, this version's and the previous ones'
 
     def read(self, gui: Gui) -> GuiFrame:
         key = (id(gui), gui.version)
@@ -126,14 +126,14 @@ class ElementReader:
             self._key = key
             self._placed = gui.elements()
             self._views = tuple(element_view(p) for p in self._placed)
-            current = {id(p.element): p.element for p in self._placed}
+            current = {id(p.element): p for p in self._placed}
             self._elements = {**{t: e for t, e in self._elements.items() if t not in current}, **current}
             if len(self._elements) > 2 * len(current) + 64:
                 self._elements = current
         return GuiFrame(gui.version, self._views, tuple(_value(p) for p in self._placed))
 
-    def element(self, token: int) -> Element | None:
-        """The element a view's token names (None once it is long gone)."""
+    def element(self, token: int) -> Placed | None:
+        """The placed element a view's token names (None once it is long gone)."""
         return self._elements.get(token)
 
 

@@ -28,7 +28,7 @@ def _gain(values: list[float]) -> NumberInput:
     return NumberInput("Gain", lambda: 1.0, values.append)
 
 
-def test_a_setter_reaches_the_element_the_panel_showed_and_not_its_replacement() -> None:
+def test_a_setter_reaches_the_element_the_panel_showed_or_its_owners_new_copy_not_another_control() -> None:
     gui, reader, posts, source = Gui(), ElementReader(), _Posts(), object()
     first: list[float] = []
     gui.add(source, ("Mine",), _gain(first))
@@ -42,13 +42,22 @@ def test_a_setter_reaches_the_element_the_panel_showed_and_not_its_replacement()
     ctl = SimpleNamespace(gui=gui)
     apply(ctl)
     assert first == [2.5]
+    # the same source registers its folder again (a component at a reference capture): the panel's
+    # widget, made for the first element, reaches the new one
     second: list[float] = []
-    gui.add(source, ("Mine",), _gain(second))  # same category and name, another element
-    reader.read(gui)
+    gui.remove(source)
+    gui.add(source, ("Mine",), _gain(second))
+    dispatcher.dispatch("gui", data, extra)
+    posts.posted[-1][1](ctl)
+    assert first == [2.5] and second == [2.5]
+    # another source's control under the same name is a replacement: refused
+    third: list[float] = []
+    gui.remove(source)
+    gui.add(object(), ("Mine",), _gain(third))
     dispatcher.dispatch("gui", data, extra)
     with pytest.raises(KeyError, match="was replaced"):
         posts.posted[-1][1](ctl)
-    assert first == [2.5] and second == []
+    assert second == [2.5] and third == []
 
 
 def test_a_dragged_gizmo_posts_once_per_tick_with_its_latest_pose() -> None:

@@ -78,9 +78,10 @@ def test_dragging_the_com_gizmo_moves_the_target(live: tuple[Any, Any, ViserWsCl
     client.send({"type": "TransformControlsUpdateMessage", "name": name, "wxyz": [1.0, 0.0, 0.0, 0.0], "position": goal.tolist()})
     client.send({"type": "TransformControlsDragEndMessage", "name": name})
     _drain(ctl, client, "set_task_target")
-    assert not np.allclose(task.target, goal)
-    ctl.tick()
-    np.testing.assert_allclose(task.target, goal)
+    assert not np.allclose(task.target, goal)  # posted, not applied: only a tick applies it
+    # the queued command applies the latest pose the panel has sent by the tick it runs in; under
+    # load the drag's update may come a tick later than the drag start's command
+    _tick_until(ctl, lambda: bool(np.allclose(task.target, goal)))
     assert sum(cmd["command"] == "set_task_target" for cmd in ctl.events if cmd["kind"] == "panel") >= 1
     moved = goal + np.array([0.0, 0.03, 0.0])  # the drag has ended: the gizmo follows the target again
     task.set_target(moved)
