@@ -13,8 +13,9 @@ and before the QP (``balance: {state: <name>}`` in the scenario, :func:`from_sce
   of pulling the CoM in the QP. The law is evaluated on the observation seen from the moving
   reference (:mod:`~fsm_balance.balance.component_reference`) and re-linearised — the reduced
   model and gain re-captured around c*(t) with the switch blend — every ``relinearize_period``
-  while the reference moves faster than ``moving_speed``, computed off the tick in a worker
-  thread and installed ``relinearize_latency`` later (:mod:`~.component_relinearize`). A capture
+  while the reference moves faster than ``moving_speed``, and once more at rest after it moved,
+  computed off the tick in a worker thread and installed ``relinearize_latency`` later
+  (:mod:`~.component_relinearize`). A capture
   for a new contact set stays in the tick (it cannot wait).
 
 The ``CompliantBalance`` state owns one of these when the FSM uses it as a state; with the
@@ -29,7 +30,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from fsm_balance.balance.compliant_law import BalanceCommand, CompliantLaw, GainInfo
-from fsm_balance.balance.component_relinearize import Relinearization, install
+from fsm_balance.balance.component_relinearize import AfterMotion, Relinearization, install
 from fsm_balance.balance.compliant_telemetry import register_telemetry
 from fsm_balance.balance.component_config import CompliantBalanceConfig
 from fsm_balance.balance.component_reference import (
@@ -83,6 +84,7 @@ class BalanceComponent:
         self.tick_gain_ms_max = 0.0  # [ms] slowest gain computed inside the tick (first capture, contact changes)
         self.relinearizations = 0
         self.relin = Relinearization(config.relinearize_latency)
+        self.after_motion = AfterMotion(self.law.rest)
         self.feedforward = WrenchFeedforward()  # the reference wrenches along c*(t) (wrench_feedforward.py)
         self._pending_b: np.ndarray | None = None  # the equilibrium a re-linearisation in the worker balances
         self.running = False
@@ -236,11 +238,16 @@ class BalanceComponent:
                                            **({"limits": self.law.limit_stats.summary} if self.config.limits.any else {})}
         self._register(ctl)
 
-    def _relinearize_due(self, obs: BalanceObservation) -> bool:
+    def _relinearize_due(self, obs: BalanceObservation, ctl: Controller) -> bool:
+        """A periodic re-linearisation while the reference moves, or the one at rest after it moved."""
         period = self.config.relinearize_period
-        return (period is not None and self.law.captured and self.law.blend is None and self.relin.pending is None
-                and float(np.linalg.norm(self.reference.velocity)) > self.config.moving_speed
-                and obs.time - self.last_capture >= period)
+        if period is None or not self.law.captured or self.law.blend is not None or self.relin.pending is not None:
+            return False
+        moving = float(np.linalg.norm(self.reference.velocity)) > self.config.moving_speed
+        if moving and obs.time - self.last_capture >= period:
+            self.after_motion.moved()
+            return True
+        return self.after_motion.due(obs, ctl.dt, moving)
 
     # -- the tick --------------------------------------------------------------------------------
     def run(self, ctl: Controller) -> None:
@@ -261,7 +268,7 @@ class BalanceComponent:
             if self._pending_b is not None:
                 self.feedforward.captured(self._pending_b)
             self._captured(ctl, install(self.law, pending, gain, obs.time))
-        elif self._relinearize_due(obs):
+        elif self._relinearize_due(obs, ctl):
             self._pending_b = self._equilibrium(obs)
             self.relin.submit(self.law, self._geometry(obs, relinearize=True), self.active, self.reference.offset)
             self.last_capture = obs.time

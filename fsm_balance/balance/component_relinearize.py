@@ -7,7 +7,8 @@ hands the observation to :class:`Relinearization`, which captures it on a scratc
 :class:`~fsm_balance.balance.CompliantLaw` in a worker thread (numpy/LAPACK release the GIL) and
 gives the result back ``latency`` [s] later, at a fixed tick — the run stays deterministic; the
 tick only waits if the worker is late (``wait_ms_max``: the longest wait). The owner then installs it with the switch
-blend (:func:`install`), the PD targets unchanged.
+blend (:func:`install`), the PD targets unchanged. After a motion, :class:`AfterMotion` asks for one more
+at rest.
 """
 
 from __future__ import annotations
@@ -22,6 +23,7 @@ from fsm_balance.balance.blend import SwitchBlend
 from fsm_balance.balance.compliant_law import CompliantLaw, GainInfo
 from fsm_balance.balance.component_reference import relative_reference
 from fsm_balance.balance.observation import BalanceObservation
+from fsm_balance.balance.rest import RestDetector
 
 
 @dataclasses.dataclass(frozen=True)
@@ -76,6 +78,39 @@ class Relinearization:
         if self._pool is not None:
             self._pool.shutdown(wait=True)
             self._pool = None
+
+
+class AfterMotion:
+    """One more re-linearisation once the robot is at rest after the reference moved.
+
+    The periodic re-linearisations during a motion take the contacts' kinematics and wrenches as
+    they are at that moment, deflected by the motion (:func:`~.component_reference.balanced_wrenches`
+    corrects the wrenches to the equilibrium of c*(t), the kinematics stay). The last one stays the
+    law's reference when the motion ends, and the law then holds a steady offset: after a CoM sway
+    (states/excite.py) compliant_standing's CoM sat (−3.5, 3.3) mm off for good; one re-linearisation
+    at rest brought it to (0.6, −0.4) mm. So after a motion (:meth:`moved`), once the reference is
+    still and the robot at rest (the capture's test, :class:`~.rest.RestDetector`, for its
+    ``settle_time``), :meth:`due` says so, once."""
+
+    def __init__(self, rest: RestDetector) -> None:
+        self.rest = rest  # its ``still`` test and ``settle_time``; its own counters are not used
+        self.pending = False  # a motion has re-linearised since the last rest
+        self.still_time = 0.0  # [s]
+
+    def moved(self) -> None:
+        self.pending = True
+        self.still_time = 0.0
+
+    def due(self, obs: BalanceObservation, dt: float, reference_moving: bool) -> bool:
+        """Advance by ``dt`` [s]; True (once per motion) when the re-linearisation at rest is due."""
+        if not self.pending or reference_moving or not self.rest.still(obs):
+            self.still_time = 0.0
+            return False
+        self.still_time += dt
+        if self.still_time < self.rest.config.settle_time:
+            return False
+        self.pending = False
+        return True
 
 
 def install(law: CompliantLaw, pending: Pending, gain: GainInfo, time: float) -> GainInfo:

@@ -184,3 +184,25 @@ def test_the_component_runs_when_the_fsm_uses_its_state(config: str, overrides: 
 
     ctl = Controller(load_scenario(ROOT / f"configs/{config}.yaml", overrides))
     assert (ctl.balance is not None) is on
+
+
+def _standing(speed: float) -> BalanceObservation:
+    """_obs() carrying its weight (2 x 300 N for 60 kg ~ 588.6 N), its CoM at ``speed`` [m/s]."""
+    obs = _obs()
+    return dataclasses.replace(obs, com_velocity=np.array([speed, 0.0, 0.0]))
+
+
+def test_after_a_motion_one_relinearisation_is_due_once_the_robot_has_been_still_for_the_settle_time() -> None:
+    from fsm_balance.balance.compliant_config import ReferenceConfig
+    from fsm_balance.balance.component_relinearize import AfterMotion
+    from fsm_balance.balance.rest import RestDetector
+
+    dt = 0.005
+    after = AfterMotion(RestDetector(ReferenceConfig(settle_time=0.1)))
+    still, moving_robot = _standing(0.0), _standing(0.05)
+    assert not any(after.due(still, dt, False) for _ in range(100))  # no motion yet: nothing due
+    after.moved()
+    assert not any(after.due(still, dt, True) for _ in range(100))  # the reference still moves
+    assert not any(after.due(moving_robot, dt, False) for _ in range(100))  # the robot is not at rest
+    ticks = [after.due(still, dt, False) for _ in range(40)]
+    assert ticks.index(True) == 19 and sum(ticks) == 1  # 20 still ticks = 0.1 s, then once only
