@@ -23,6 +23,7 @@ import numpy as np
 import viser
 
 from fsm_balance.gui.element_values import ElementView, GuiFrame
+from fsm_balance.gui.ordered import in_order
 from fsm_balance.gui.rings import Ring
 from fsm_balance.gui.snapshot import Snapshot
 
@@ -64,7 +65,7 @@ class _Widget:
             self.handle = self._array(gui, el, value)
         elif el.kind == "Button":
             self.handle = gui.add_button(el.name, hint=hint)
-            self.handle.on_click(lambda _e: self._post("callback"))
+            self.handle.on_click(in_order(lambda _e: self._post("callback")))
         elif el.kind == "Plot":
             series: list[dict[str, Any]] = [{"label": "t [s]"}]
             series += [{"label": label, "stroke": COLORS[i % len(COLORS)], "width": 1.5, "spanGaps": False}
@@ -73,7 +74,7 @@ class _Widget:
             self.handle = gui.add_uplot(tuple(np.zeros(1) for _ in series), tuple(series), title=title, aspect=1.6,
                                         scales={"x": {"time": False}}, legend={"show": True})
         if el.kind in ("Checkbox", "NumberInput", "ArrayInput"):
-            self.handle.on_update(self._on_update)
+            self.handle.on_update(in_order(self._on_update))
 
     def _array(self, gui: viser.GuiApi, el: ElementView, value: Any) -> Any:
         v = np.zeros(3) if value is None else np.asarray(value, dtype=float)

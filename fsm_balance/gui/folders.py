@@ -23,6 +23,7 @@ import numpy as np
 import viser
 import viser.transforms as vtf
 
+from fsm_balance.gui.ordered import in_order
 from fsm_balance.gui.rings import Ring
 from fsm_balance.gui.scene import FORCE_SCALE, node_name
 from fsm_balance.gui.snapshot import PlotRows, Snapshot, TaskView
@@ -65,11 +66,11 @@ class FsmFolder:
             self.pause_button = gui.add_button("Pause", icon=viser.Icon.PLAYER_PAUSE, hint="freeze the control loop and the physics")
             self.reset_button = gui.add_button("Reset", color="red", icon=viser.Icon.REFRESH,
                                                hint="restart the scenario from its initial state")
-        self.next_button.on_click(lambda _e: panel.post("next"))
-        self.force_button.on_click(self._force)
-        self.interrupt_button.on_click(lambda _e: panel.post("interrupt"))
-        self.pause_button.on_click(lambda _e: panel.set_paused(not panel.paused))
-        self.reset_button.on_click(lambda _e: panel.request_reset())
+        self.next_button.on_click(in_order(lambda _e: panel.post("next")))
+        self.force_button.on_click(in_order(self._force))
+        self.interrupt_button.on_click(in_order(lambda _e: panel.post("interrupt")))
+        self.pause_button.on_click(in_order(lambda _e: panel.set_paused(not panel.paused)))
+        self.reset_button.on_click(in_order(lambda _e: panel.request_reset()))
 
     def _force(self, _event: Any) -> None:
         name = str(self.choice.value)
@@ -115,7 +116,7 @@ class PushFolder:
             self.duration = gui.add_number("Duration [s]", initial_value=0.1, min=0.001, max=10.0, step=0.001)
             self.button = gui.add_button("Push", color="orange", icon=viser.Icon.HAND_FINGER)
         self.direction.on_update(lambda _e: _set(self.free, "visible", self.direction.value == "free"))
-        self.button.on_click(self._push)
+        self.button.on_click(in_order(self._push))
 
     def _push(self, event: Any) -> None:
         body, direction = str(self.body.value), str(self.direction.value)
@@ -149,7 +150,7 @@ class _TaskEntry:
             self.eval = gui.add_text("Error", initial_value=f"{view.eval:.4g}", disabled=True)
             self.show_gizmo = gui.add_checkbox("Target gizmo", initial_value=True) if self.kind else None
         for key, handle in self.inputs.items():
-            handle.on_update(self._make_setter(key))
+            handle.on_update(in_order(self._make_setter(key)))
         self.gizmo = None
         self.dragging = False
         self.sent: tuple[np.ndarray, float] | None = None  # the last position sent [m] and when, until a snapshot shows it

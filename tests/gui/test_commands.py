@@ -80,3 +80,22 @@ def test_the_control_side_does_not_import_viser() -> None:
     code = "import sys; import fsm_balance.gui.panel; print('viser' in sys.modules, 'mjviser' in sys.modules)"
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120, check=True).stdout
     assert out.split() == ["False", "False"]
+
+
+def test_in_order_makes_a_callback_viser_awaits_on_its_event_loop() -> None:
+    """viser runs plain callbacks in a thread pool (in any order) and awaits coroutine functions in message order."""
+    import asyncio
+    import inspect
+
+    from fsm_balance.gui.ordered import in_order
+
+    seen: list[int] = []
+    callback = in_order(lambda event: seen.append(event))
+    assert inspect.iscoroutinefunction(callback)
+
+    async def events() -> None:
+        for i in range(5):
+            await callback(i)
+
+    asyncio.run(events())
+    assert seen == [0, 1, 2, 3, 4]
