@@ -27,6 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
+from fsm_balance.balance.driving import CompositeInertia
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.control.controller import Controller
 from fsm_balance.control.loop import Ending, run_controller
@@ -34,17 +35,10 @@ from fsm_balance.mechanics import GRAVITY_ACCELERATION
 
 
 def composite(ctl: Controller) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass [kg], CoM [m] and composite inertia about the CoM [kg.m²] (world axes) of the simulated robot."""
-    m, d = ctl.sim.model, ctl.sim.data
-    bodies = [int(b) for b in ctl.sim.info.robot_body_ids]
-    mass = float(sum(m.body_mass[b] for b in bodies))
-    com = sum(m.body_mass[b] * d.xipos[b] for b in bodies) / mass
-    inertia = np.zeros((3, 3))
-    for b in bodies:
-        R = d.ximat[b].reshape(3, 3)
-        r = d.xipos[b] - com
-        inertia += R @ np.diag(m.body_inertia[b]) @ R.T + m.body_mass[b] * (r @ r * np.eye(3) - np.outer(r, r))
-    return mass, com, inertia
+    """Mass [kg], CoM [m] and composite inertia about the CoM [kg.m²] (world axes) of the observed robot
+    (``ctl.real``, the balance's own :class:`~fsm_balance.balance.driving.CompositeInertia`)."""
+    real = ctl.real
+    return real.mass, np.array(real.com(), dtype=float), CompositeInertia(real.model)(real.q, real.v)
 
 
 def tipping_impulse(mass: float, com: np.ndarray, inertia: np.ndarray, feet: np.ndarray, push_point: np.ndarray,

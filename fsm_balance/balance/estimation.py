@@ -100,13 +100,20 @@ class ContactEstimation:
         self.valid = valid
         self.estimate = self.estimator.estimate()
 
+    def confident(self, follow: np.ndarray, confidence: float) -> tuple[np.ndarray, np.ndarray]:
+        """(stiffness, damping) (6,) masks per :data:`AXES`: followed, ready and std < ``confidence`` × value."""
+        e = self.estimate
+        k_e, d_e = np.concatenate((e.Kfp, e.Ktp)), np.concatenate((e.Kfd, e.Ktd))
+        k_ok = follow & e.stiffness_ready & (np.concatenate((e.Kfp_std, e.Ktp_std)) < confidence * k_e)
+        d_ok = follow & e.damping_ready & (np.concatenate((e.Kfd_std, e.Ktd_std)) < confidence * d_e)
+        return k_ok, d_ok
+
     def followed(self, belief: Belief, follow: np.ndarray, confidence: float) -> tuple[Belief, float]:
         """The belief with the followed entries replaced (module docstring), and the largest relative move [-]."""
         e = self.estimate
         k_b, d_b = belief_vector(belief)
         k_e, d_e = np.concatenate((e.Kfp, e.Ktp)), np.concatenate((e.Kfd, e.Ktd))
-        k_ok = follow & e.stiffness_ready & (np.concatenate((e.Kfp_std, e.Ktp_std)) < confidence * k_e)
-        d_ok = follow & e.damping_ready & (np.concatenate((e.Kfd_std, e.Ktd_std)) < confidence * d_e)
+        k_ok, d_ok = self.confident(follow, confidence)
         k, d = np.where(k_ok, k_e, k_b), np.where(d_ok, d_e, d_b)
         moved = max(_relative(k, k_b), _relative(d, d_b))
         return {"Kfp": k[:3], "Kfd": d[:3], "Ktp": k[3:], "Ktd": d[3:]}, moved
@@ -201,15 +208,8 @@ class BalanceEstimation:
     def ready(self) -> bool:
         """True when every balanced contact's followed stiffness estimates are ready and confident
         (std < ``confidence`` × value): what an identification motion (states/excite.py) waits for."""
-        if not self.contacts:
-            return False
-        for c in self.contacts.values():
-            e = c.estimate
-            k, std = np.concatenate((e.Kfp, e.Ktp)), np.concatenate((e.Kfp_std, e.Ktp_std))
-            ok = e.stiffness_ready & (std < self.config.confidence * k)
-            if not np.all(ok[self.follow]):
-                return False
-        return True
+        return bool(self.contacts) and all(
+            np.array_equal(c.confident(self.follow, self.config.confidence)[0], self.follow) for c in self.contacts.values())
 
     def estimates(self) -> dict[str, dict[str, list[float]]]:
         """``extra.balance.estimates``: {surface: {Kfp, Kfd, Ktp, Ktd}} [SI], the current estimates."""

@@ -53,11 +53,11 @@ class PanelProcess:
         self.process = subprocess.Popen([sys.executable, "-m", "fsm_balance.gui.child", str(theirs.fileno())],
                                         pass_fds=(theirs.fileno(),), stdin=subprocess.DEVNULL, stdout=subprocess.DEVNULL)
         theirs.close()
-        self._conn = Connection(ours.detach())
+        conn = self._conn = Connection(ours.detach())
         self._outbox.put(("start", *args))
         self.alive = True
         for target, name in ((self._send_loop, "sender"), (self._receive_loop, "receiver")):
-            thread = threading.Thread(target=target, name=f"fsm_balance-panel-{name}", daemon=True)
+            thread = threading.Thread(target=target, args=(conn,), name=f"fsm_balance-panel-{name}", daemon=True)
             thread.start()
             self._threads.append(thread)
 
@@ -73,8 +73,7 @@ class PanelProcess:
         except queue.Empty:
             return ("timeout",)
 
-    def _send_loop(self) -> None:
-        assert self._conn is not None
+    def _send_loop(self, conn: Connection) -> None:
         while True:
             try:
                 item = self._outbox.get(timeout=POLL_PERIOD)
@@ -84,16 +83,15 @@ class PanelProcess:
                 return
             try:
                 if item:
-                    self._conn.send(item)
+                    conn.send(item)
                 self.idle()
             except (OSError, ValueError):  # the pipe is gone: the receiver reports the exit
                 return
 
-    def _receive_loop(self) -> None:
-        assert self._conn is not None
+    def _receive_loop(self, conn: Connection) -> None:
         while True:
             try:
-                message = self._conn.recv()
+                message = conn.recv()
             except (EOFError, OSError):
                 break
             if message[0] in REPLIES:

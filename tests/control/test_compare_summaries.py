@@ -3,19 +3,13 @@ moved CoM peak and a different ending, and nothing for identical summaries."""
 
 from __future__ import annotations
 
-import importlib.util
-from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parents[2]
+from benchmark_script import load
 
 
 def _module() -> Any:
-    spec = importlib.util.spec_from_file_location("compare_summaries", ROOT / "benchmarks/compare_summaries.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load("compare_summaries")
 
 
 SUMMARY = {"fell": False, "states_visited": ["Stand", "Balance"], "final_state": "Balance", "com_error_max": 0.0500,

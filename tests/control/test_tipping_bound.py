@@ -3,25 +3,19 @@ against a simulated rigid box (MuJoCo) pushed just below and just above it."""
 
 from __future__ import annotations
 
-import importlib.util
 import math
-from pathlib import Path
 from typing import Any
 
 import mujoco
 import numpy as np
 import pytest
+from benchmark_script import load
 
-ROOT = Path(__file__).resolve().parents[2]
 G = 9.81
 
 
 def _module() -> Any:
-    spec = importlib.util.spec_from_file_location("tipping_bound", ROOT / "benchmarks/tipping_bound.py")
-    assert spec is not None and spec.loader is not None
-    mod = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(mod)
-    return mod
+    return load("tipping_bound")
 
 
 FEET = np.array([[0.2, 0.15, 0.0], [0.2, -0.15, 0.0], [-0.2, 0.15, 0.0], [-0.2, -0.15, 0.0]])
@@ -54,7 +48,7 @@ def _tips(impulse: float) -> bool:
     body = model.body("box").id
     for _ in range(400):  # settle
         mujoco.mj_step(model, data)
-    steps = int(round(0.01 / model.opt.timestep))
+    steps = round(0.01 / model.opt.timestep)
     for _ in range(steps):
         data.xfrc_applied[body, 0] = impulse / 0.01
         mujoco.mj_step(model, data)
