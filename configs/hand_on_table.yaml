@@ -14,10 +14,6 @@ timestep: 0.005                 # [s] control period
 simulation:
   timestep: 0.001               # [s]
   control_mode: position
-  # [s] robot-environment contact softness. MuJoCo's default (2 timesteps) is so stiff that a
-  # palm resting on a pad touches it on one vertex and chatters off it every few ms when dragged;
-  # 10 ms lets the palm sit flat (four contact points, ~0.3 mm penetration at 100 N).
-  contact_timeconst: 0.01
   # MuJoCo's soft contacts creep well inside the friction cone: standing still, the palm walked
   # 26 mm in 15 s and the soles turned 2 degrees in 30 s, until the palm tipped onto its edge and the
   # robot fell at ~126 s. The noslip post-processing stops it (the robot then stands still to the
@@ -36,6 +32,14 @@ environment:
       position: [0.33, -0.15, 0.425]  # every arm joint >= 18 % of its range from its limits
       pad: {linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0, thickness: 0.02}
       surfaces: {TableTop: top}   # the pad's rest top face; the palm lands on its centre
+      # [s] the palm-table contact's softness (the soles keep MuJoCo's stiff default, 2 physics steps).
+      # With the default a palm resting on the pad touches it on one vertex and chatters off it every
+      # few ms when dragged (3344 edge ticks); 10 ms lets it sit flat (four contact points, ~0.3 mm
+      # penetration at 100 N). That contact is then a spring in series with the pad: the plant's palm
+      # tilt stiffness is 213 / 410 N.m/rad (x / y), not the pad's 1500 (benchmarks/contact_oracle.py).
+      # Softening every contact instead (simulation.contact_timeconst: 0.01) made the soles' tilt x
+      # 630-700 N.m/rad against their pads' 1500.
+      contact_timeconst: 0.01
 contacts:
   - {robot_surface: LeftFoot, env_surface: floor}
   - {robot_surface: RightFoot, env_surface: floor}
@@ -103,7 +107,11 @@ states:
   Compliant:
     base: CompliantBalance
     model: {Kfp: 1.5e4, Kfd: 400.0, Ktp: 1000.0, Ktd: 5.0}   # table 5.3, "Controller" (all three contacts)
-    W: {force: 0.95, moment: 0.95}                            # §5.4.1
+    # §5.4.1 has 0.95 for both. The moments at 0.8: on the soles' stiff contact (the pad's own tilt
+    # stiffness, not the softened contact's ~650 N.m/rad) 0.95 rolled both soles onto their heels
+    # for ~0.2 s after the -90 N push (CoP margin 0, 40 / 13 edge ticks); 0.8 keeps them 3.2 / 7.4 mm
+    # inside, the peak 11.2 -> 12.1 mm, settled in 0.38 s (0.9 / 0.7: 0 / 12.7 mm; benchmarks/README.md).
+    W: {force: 0.95, moment: 0.8}
     # Q: the structure of §5.4.1 (the hand weighted above the feet) on the JVRC-1 tuning of
     # scenario 2 (configs/compliant_standing.yaml). The thesis' absolute values (1e10-1e13 with
     # P = I) are HRP-4/mc_rtc gains: here the continuous design puts closed-loop poles at several
@@ -172,6 +180,8 @@ robots:
           hand: {offset_rotation: [0.0, 0.0, -0.5], offset_translation: [0.0, 0.0, 0.09], stiffness: 3.0, completion: {eval: 0.01}}
       Approach:
         velocity: 0.025
+      Compliant:                # §5.4.1's 0.95 on Talos: with JVRC-1's 0.8 its palm lifts after the -130 N push
+        W: {moment: 0.95}
   g1:                           # Unitree G1 (example-robot-data, 34.4 kg): its body names, a lower table, a lighter push
     # Measured (native): the palm lands at 7.5 s and holds ~44 N; the CoM stays within 6.9 mm of its
     # reference. The -50 N push (90 N x the mass ratio): peak 6.9 mm (8.7 mm on the slow sequence

@@ -166,6 +166,10 @@ class ObjectConfig:
     friction: float = field(default=1.0, metadata=check(positive))
     pad: PadConfig | None = None
     surfaces: dict[str, Face] | None = None
+    # [s] MuJoCo solref time constant of the contacts with this object and its pad, which then
+    # win over the robot's (geom priority); None: simulation.contact_timeconst. A table can be
+    # soft enough for a palm to sit flat while the soles stay stiff on their pads.
+    contact_timeconst: float | None = field(default=None, metadata=check(_positive_or_none))
 
     def __check__(self) -> list[tuple[str, str]]:
         if self.pad is not None and self.pad.thickness >= self.size[2]:

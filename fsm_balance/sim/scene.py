@@ -106,6 +106,7 @@ def _add_pad(
     size_xy: tuple[float, float],
     friction: float,
     solref: list[float],
+    priority: int = 0,
 ) -> None:
     """A pad body under ``parent`` with its rest frame (top-face centre) at (pos, R) in the parent."""
     k_lin, d_lin, k_ang, d_ang = pad.stiffness_damping()
@@ -129,11 +130,15 @@ def _add_pad(
     body.add_geom(
         name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[sx / 2.0, sy / 2.0, t / 2.0],
         pos=[0.0, 0.0, -t / 2.0], contype=ENV_CONTYPE, conaffinity=ENV_CONAFFINITY, condim=3,
-        friction=[friction, 0.005, 0.0001], solref=solref, rgba=[0.9, 0.6, 0.2, 0.8],
+        friction=[friction, 0.005, 0.0001], solref=solref, priority=priority, rgba=[0.9, 0.6, 0.2, 0.8],
     )
 
 
 def _add_object(spec: mujoco.MjSpec, name: str, obj: ObjectConfig, solref: list[float]) -> None:
+    """A static box, with its pad; its own ``contact_timeconst`` wins over the robot geoms' (priority 1)."""
+    priority = 0
+    if obj.contact_timeconst is not None:
+        solref, priority = [obj.contact_timeconst, 1.0], 1
     R = rpy_to_matrix(obj.rpy)
     body = spec.worldbody.add_body(name=name, pos=list(obj.position), quat=list(_mat_to_quat(R)))
     sx, sy, sz = obj.size
@@ -141,12 +146,12 @@ def _add_object(spec: mujoco.MjSpec, name: str, obj: ObjectConfig, solref: list[
     body.add_geom(
         name=f"{name}_geom", type=mujoco.mjtGeom.mjGEOM_BOX, size=[sx / 2.0, sy / 2.0, (sz - t) / 2.0],
         pos=[0.0, 0.0, -t / 2.0], contype=ENV_CONTYPE, conaffinity=ENV_CONAFFINITY, condim=3,
-        friction=[obj.friction, 0.005, 0.0001], solref=solref, rgba=[0.55, 0.45, 0.35, 1.0],
+        friction=[obj.friction, 0.005, 0.0001], solref=solref, priority=priority, rgba=[0.55, 0.45, 0.35, 1.0],
     )
     if obj.pad is not None:
         size_xy = obj.pad.size if obj.pad.size is not None else (sx, sy)
         friction = obj.pad.friction if obj.pad.friction is not None else obj.friction
-        _add_pad(spec, body, f"{name}Pad", obj.pad, np.array([0.0, 0.0, sz / 2.0]), np.eye(3), size_xy, friction, solref)
+        _add_pad(spec, body, f"{name}Pad", obj.pad, np.array([0.0, 0.0, sz / 2.0]), np.eye(3), size_xy, friction, solref, priority)
 
 
 def _robot_spec(module: RobotModule, sim: SimulationConfig) -> tuple[mujoco.MjSpec, str]:

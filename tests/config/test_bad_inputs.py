@@ -133,3 +133,11 @@ def test_task_dim_weight_length_checked_at_load(task: str, value: str) -> None:
     root = Path(__file__).resolve().parents[2]
     with pytest.raises(ConfigError, match="dimWeight has"):
         load_scenario(root / "configs" / "hand_on_table.yaml", [f"states.Shift.tasks.{task}.dimWeight={value}"])
+
+
+def test_an_objects_contact_timeconst_below_two_physics_steps(tmp_path: Path) -> None:
+    table = ("environment:\n  objects:\n    Table: {size: [0.2, 0.3, 0.8], position: [0.4, 0, 0.4], "
+             "contact_timeconst: 0.001}\n")
+    err = _error(_write(tmp_path, MINIMAL + table))
+    assert "objects.Table.contact_timeconst must be >= 2 * simulation.timestep (0.002 s)" in str(err)
+    assert err.mark.line == MINIMAL.count("\n") + 1

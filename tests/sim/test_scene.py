@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import dataclasses
+
 import mujoco
 import numpy as np
 import pinocchio as pin
@@ -115,3 +117,18 @@ def test_visual_meshes_are_display_only(module, q_stance, tmp_path, monkeypatch)
     assert model.body_subtreemass[info.root_body_id] == pytest.approx(62.4, rel=1e-9)
     visual = [g for g in range(model.ngeom) if model.geom_group[g] == VISUAL_GROUP]
     assert len(visual) == 35 and all(model.geom_contype[g] == 0 == model.geom_conaffinity[g] for g in visual)
+
+
+def test_an_objects_contact_timeconst_wins_over_the_robots(module, q_stance, sim_cfg) -> None:
+    """A soft table under stiff soles: the table's geoms (and its pad's) carry their own solref at priority 1."""
+    base = table_env()
+    soft = dataclasses.replace(base.objects["Table"], contact_timeconst=0.01)
+    env = dataclasses.replace(base, objects={"Table": soft})
+    model, info = build_scene(module, sim_cfg, env, q_stance)
+    table_geoms = {mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, g) for g in ("Table_geom", "TablePad_geom")}
+    for g in table_geoms:
+        assert model.geom_solref[g].tolist() == [0.01, 1.0] and model.geom_priority[g] == 1
+    for g in info.surface_geoms.values():  # the robot's, and the floor's, keep the simulation's
+        assert model.geom_solref[g][0] == pytest.approx(sim_cfg.solref_timeconst) and model.geom_priority[g] == 0
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "floor_geom")
+    assert model.geom_solref[floor][0] == pytest.approx(sim_cfg.solref_timeconst)
