@@ -155,8 +155,9 @@ def loads(sim: Simulator, surface: str, half_extents: tuple[float, float], axis:
     return np.linspace(-top, top, levels)
 
 
-def measure(ctl: Controller, fraction: float, levels: int, hold: float, average: float) -> dict[str, dict[str, dict[str, float]]]:
-    """{surface: {axis: {oracle, pad}}} for every contact of the run that stands on a pad."""
+def measure(ctl: Controller, fraction: float, levels: int, hold: float, average: float,
+            surfaces: tuple[str, ...] | None = None) -> dict[str, dict[str, dict[str, float]]]:
+    """{surface: {axis: {oracle, pad}}} for every contact of the run that stands on a pad (or those of ``surfaces``)."""
     sim = ctl.sim
     m, d = sim.model, sim.data
     state = np.empty(mujoco.mj_stateSize(m, mujoco.mjtState.mjSTATE_INTEGRATION))
@@ -165,7 +166,7 @@ def measure(ctl: Controller, fraction: float, levels: int, hold: float, average:
     for contact in ctl.contacts.values():
         s = contact.robot_surface
         pad = _pad_under(ctl, s)
-        if pad is None:
+        if pad is None or (surfaces is not None and s not in surfaces):
             continue
         out[s] = {}
         for axis, index in AXES.items():

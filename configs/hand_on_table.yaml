@@ -106,7 +106,15 @@ states:
     states: [Hold, Approach]
   Compliant:
     base: CompliantBalance
-    model: {Kfp: 1.5e4, Kfd: 400.0, Ktp: 1000.0, Ktd: 5.0}   # table 5.3, "Controller" (all three contacts)
+    model:                      # table 5.3, "Controller" (all three contacts)
+      Kfp: 1.5e4
+      Kfd: 400.0
+      Ktp: 1000.0
+      Ktd: 5.0
+      # With estimate: true (off here) the belief also follows the tangential axes: noslip (above) removes
+      # the creep that keeps them out by default, and a x5 belief left on them (1e5 N/m) made the gain
+      # fall after the push once the palm's tilts had been estimated (benchmarks/README.md, issue 13).
+      estimation: {follow: [x, y, z, tilt_x, tilt_y]}
     # §5.4.1 has 0.95 for both. The moments at 0.8: on the soles' stiff contact (the pad's own tilt
     # stiffness, not the softened contact's ~650 N.m/rad) 0.95 rolled both soles onto their heels
     # for ~0.2 s after the -90 N push (CoP margin 0, 40 / 13 edge ticks); 0.8 keeps them 3.2 / 7.4 mm
@@ -136,6 +144,15 @@ states:
     # 13.7 -> 11.1 mm, measured on the slow sequence (benchmarks/README.md, "The balance under every state").
     external_wrenches: normal
     duration: 6.0               # [s] then the FSM is complete (the balance keeps running; headless runs stop 3 s later)
+  # Identification sways for the online contact estimator (states/excite.py), outside the transitions:
+  # Identify before Shift (the soles), IdentifyPalm after Touch (the palm; standing still excites nothing).
+  #   --set "transitions=[[Stand, OK, Identify, Auto], [Identify, OK, Shift, Auto], [Shift, OK, Lift], [Lift, OK, Reach],
+  #          [Reach, OK, Touch], [Touch, OK, IdentifyPalm, Auto], [IdentifyPalm, OK, Balance, Auto]]"
+  Identify:
+    base: Excite
+  IdentifyPalm:
+    base: Excite
+    cycles: 2
   Rigid:                        # rigid-contact baseline (feet only: the hand stays in the QP as a rigid contact)
     base: RigidStabilizer
   NoBalance:                    # no balance controller: the reach pose held by the QP (rigid contacts)

@@ -71,7 +71,7 @@ def test_push_recovery(hot: Run) -> None:
 
 
 @pytest.mark.xfail(strict=True, reason="the palm is dragged back by the torso during the push and tips onto its edge "
-                                      "(CoP margin ~ -0.1 mm, friction ratio ~0.75): a known miss, see the report")
+                                      "(CoP margin ~ -0.1 mm, friction ratio ~0.84): a known miss, see the report")
 def test_hand_cop_stays_inside_after_push(hot: Run) -> None:
     margin = hot.contacts["RightHand"]["cop_margin"][hot.window(_push(hot))]
     print(f"RightHand CoP margin after the push: min {margin.min() * 1e3:.2f} mm")
@@ -113,3 +113,31 @@ def test_talos_runs_the_same_scenario() -> None:
     assert float(np.nanmax(r.com_error[after])) <= 0.02
     for surface in ("LeftFoot", "RightFoot", "RightHand"):
         assert np.all(r.contacts[surface]["normal_force"][after] >= r.ctl.metrics.min_normal_force), surface
+
+
+def test_the_identification_sways_bring_the_belief_to_the_plant_before_the_push() -> None:
+    """Issue 13 on three contacts: from a belief 3x the pads (a run that falls in Shift without the
+    estimator), Identify (the soles) and IdentifyPalm (the palm) make the belief follow the plant
+    before the -90 N push at 17 s: the soles' their pads, the palm's tilts the soft palm-table contact
+    in series with its pad, measured statically on MuJoCo's truth (benchmarks/contact_oracle.py)."""
+    from benchmark_script import load
+
+    pads = "{Kfp: 2.0e4, Kfd: 500.0, Ktp: 1500.0, Ktd: 7.0}"
+    transitions = ("[[Stand, OK, Identify, Auto], [Identify, OK, Shift, Auto], [Shift, OK, Lift], [Lift, OK, Reach], "
+                   "[Reach, OK, Touch], [Touch, OK, IdentifyPalm, Auto], [IdentifyPalm, OK, Balance, Auto]]")
+    r = run(CONFIG, 16.9, (f"states.Compliant.model={pads}", "states.Compliant.model.scale=3.0",
+                           "states.Compliant.model.estimate=true", f"transitions={transitions}"))
+    assert r.summary["fell"] is False
+    assert r.ctl.states_visited()[-2:] == ["IdentifyPalm", "Balance"]
+    law = r.ctl.balance.law
+    for sole in ("LeftFoot", "RightFoot"):
+        belief = law.stiffness(sole)
+        assert belief["Kfp"][2] == pytest.approx(2.0e4, rel=0.05), sole
+        assert belief["Ktp"][0] == pytest.approx(1500.0, rel=0.1) and belief["Ktp"][1] == pytest.approx(1500.0, rel=0.05), sole
+    plant = load("contact_oracle").measure(r.ctl, fraction=0.1, levels=3, hold=1.0, average=0.2, surfaces=("RightHand",))
+    palm = law.stiffness("RightHand")
+    for axis, k in (("normal", palm["Kfp"][2]), ("tilt_x", palm["Ktp"][0]), ("tilt_y", palm["Ktp"][1])):
+        oracle = plant["RightHand"][axis]["oracle"]
+        print(f"palm {axis}: belief {k:.0f}, plant {oracle:.0f}, pad {plant['RightHand'][axis]['pad']:.0f}")
+        assert k == pytest.approx(oracle, rel=0.15), axis  # measured -13 ... +5 % over six beliefs (benchmarks/README.md)
+    assert palm["Ktp"][0] < 0.2 * 1500.0  # the plant, not the pad: the belief left 4500 for the soft contact
