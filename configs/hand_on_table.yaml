@@ -113,8 +113,10 @@ states:
       Ktd: 5.0
       # With estimate: true (off here) the belief also follows the tangential axes: noslip (above) removes
       # the creep that keeps them out by default, and a x5 belief left on them (1e5 N/m) made the gain
-      # fall after the push once the palm's tilts had been estimated (benchmarks/README.md, issue 13).
-      estimation: {follow: [x, y, z, tilt_x, tilt_y]}
+      # fall after the push once the palm's tilts had been estimated. restart_margin 0: the palm's CoP
+      # crossing the 1 cm validity margin (2.3 cm half-width) does not restart the preload; restarting
+      # at each crossing biased its tilt estimates 10-13 % low (benchmarks/README.md, issue 13).
+      estimation: {follow: [x, y, z, tilt_x, tilt_y], restart_margin: 0.0}
     # §5.4.1 has 0.95 for both. The moments at 0.8: on the soles' stiff contact (the pad's own tilt
     # stiffness, not the softened contact's ~650 N.m/rad) 0.95 rolled both soles onto their heels
     # for ~0.2 s after the -90 N push (CoP margin 0, 40 / 13 edge ticks); 0.8 keeps them 3.2 / 7.4 mm

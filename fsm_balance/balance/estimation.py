@@ -64,11 +64,17 @@ class SurfaceSample:
     half_extents: tuple[float, float]  # [m] sole
 
 
-def whole(sample: SurfaceSample, config: EstimationConfig) -> bool:
-    """The contact model holds: loaded and the CoP ``cop_margin`` inside the sole (surface frame)."""
+def whole(sample: SurfaceSample, config: EstimationConfig) -> tuple[bool, bool]:
+    """(valid, moved): the contact model holds (loaded, the CoP ``cop_margin`` inside the sole,
+    surface frame); and, when it does not, whether the surface may have moved against the
+    environment (unloaded, or the CoP within ``restart_margin`` of the edge)."""
     R = sample.rotation
     w = Wrench(R.T @ sample.force, R.T @ sample.moment)
-    return bool(w.force[2] >= config.min_force and cop_margin(w.cop(), sample.half_extents) >= config.cop_margin)
+    loaded = w.force[2] >= config.min_force
+    margin = cop_margin(w.cop(), sample.half_extents)
+    restart = config.cop_margin if config.restart_margin is None else config.restart_margin
+    valid = bool(loaded and margin >= config.cop_margin)
+    return valid, bool(not valid and (not loaded or margin < restart))
 
 
 def belief_vector(belief: Belief) -> tuple[np.ndarray, np.ndarray]:
@@ -90,13 +96,13 @@ class ContactEstimation:
         self.valid = False  # this tick's sample was fed
         self.estimate: ContactEstimate = self.estimator.estimate()
 
-    def feed(self, sample: SurfaceSample, valid: bool) -> None:
+    def feed(self, sample: SurfaceSample, valid: bool, moved: bool | None = None) -> None:
         if self.reference is None:
             self.reference = (sample.rotation.copy(), sample.position.copy())
         R = sample.rotation
         s = contact_signals(R, sample.position, sample.linear_velocity, sample.angular_velocity,
                             R.T @ sample.force, R.T @ sample.moment, *self.reference)
-        self.estimator.update(s, valid=valid)
+        self.estimator.update(s, valid=valid, moved=moved)
         self.valid = valid
         self.estimate = self.estimator.estimate()
 
@@ -174,7 +180,7 @@ class BalanceEstimation:
     def feed(self, samples: dict[str, SurfaceSample]) -> None:
         for s, sample in samples.items():
             if s in self.contacts:
-                self.contacts[s].feed(sample, whole(sample, self.config))
+                self.contacts[s].feed(sample, *whole(sample, self.config))
 
     def propose(self, law: CompliantLaw, time: float) -> dict[str, Belief] | None:
         """The new beliefs when a followed ready estimate moved past the threshold (rate-limited), else None."""

@@ -119,15 +119,18 @@ class ContactEstimator:
         """Start the normal axis from a first estimate (:func:`first_estimate_from_approach`)."""
         self.axes.set_stiffness(2, estimate.value, estimate.std)
 
-    def update(self, signals: ContactSignals, *, valid: bool = True) -> BoolArray:
-        """One sample; ``valid=False`` (partial contact, no load) skips it, and the next valid sample
-        restarts the preload (:meth:`AxesEstimator.restart_contact`): the surface may have slipped.
+    def update(self, signals: ContactSignals, *, valid: bool = True, moved: bool | None = None) -> BoolArray:
+        """One sample; ``valid=False`` (partial contact, no load) skips it. When a skipped sample says
+        the surface may have ``moved`` against the environment (default: every skipped sample; e.g.
+        it lifted or rolled onto its edge), the next valid sample restarts the preload
+        (:meth:`AxesEstimator.restart_contact`); a sample skipped only as a precaution (the CoP near,
+        not at, the edge) keeps it.
 
         Returns the (6, 3) mask of the parameters (k, d, c) each axis updated.
         """
         if not valid:
             self.invalid += 1
-            self._interrupted = True
+            self._interrupted = self._interrupted or (True if moved is None else moved)
             return np.zeros((6, 3), dtype=bool)
         if self._interrupted:
             self.axes.restart_contact()

@@ -142,3 +142,21 @@ def test_rate_limit() -> None:
     est.contacts = {}
     est.sync(lw, FEET, no_approach)
     assert est.propose(lw, 2.5) is None  # no ready estimate: nothing to follow
+
+
+@pytest.mark.parametrize(("restart_margin", "cop_x", "valid", "moved"), [
+    (None, 0.095, False, True),    # within cop_margin (1 cm) of the 10 cm edge: skipped, and by default restarts
+    (0.0, 0.095, False, False),    # restart_margin 0: near the edge only, the preload is kept
+    (0.0, 0.1005, False, True),    # past the edge: rolling, the surface may land elsewhere
+    (0.0, 0.05, True, False),      # well inside: fed
+])
+def test_whole_says_when_a_skipped_sample_restarts_the_preload(restart_margin: float | None, cop_x: float,
+                                                               valid: bool, moved: bool) -> None:
+    from fsm_balance.balance.estimation import whole
+
+    fz = 300.0  # [N] on the robot; the CoP x of the surface-frame wrench is -t_y / f_z
+    s = SurfaceSample(np.eye(3), np.zeros(3), np.zeros(3), np.zeros(3), np.array([0.0, 0.0, fz]),
+                      np.array([0.0, -cop_x * fz, 0.0]), HALF)
+    assert whole(s, EstimationConfig(restart_margin=restart_margin)) == (valid, moved)
+    lifted = dataclasses.replace(s, force=np.array([0.0, 0.0, 5.0]), moment=np.zeros(3))
+    assert whole(lifted, EstimationConfig(restart_margin=restart_margin)) == (False, True)

@@ -240,3 +240,22 @@ def test_relearns_the_preload_after_an_invalid_stretch() -> None:
     assert est.invalid == gap
     np.testing.assert_array_less(np.abs(k / TRUE_K - 1.0), 0.02)
     np.testing.assert_array_less(np.abs(d / TRUE_D - 1.0), 0.02)
+
+
+@pytest.mark.parametrize(("moved", "restarts"), [(None, 3), (True, 3), (False, 0)])
+def test_only_a_stretch_that_may_have_moved_restarts_the_preload(moved: bool | None, restarts: int) -> None:
+    """Three short skipped stretches: by default (and when the caller says the surface may have moved)
+    the next valid sample re-learns the preload; a stretch skipped only as a precaution keeps it."""
+    rng = np.random.default_rng(5)
+    x, xd = sines(600, rng)
+    w = wrench_on_robot(x, xd, TRUE_K, TRUE_D, False, rng)
+    est = ContactEstimator(EstimatorConfig(), BELIEF_K[:3], BELIEF_D[:3], BELIEF_K[3:], BELIEF_D[3:])
+    calls = []
+    restart = est.axes.restart_contact
+    est.axes.restart_contact = lambda: (calls.append(1), restart())[1]  # type: ignore[method-assign]
+    for i in range(len(x)):
+        skipped = i % 150 >= 140 and i < 450
+        est.update(ContactSignals(x[i], xd[i], w[i]), valid=not skipped, moved=moved if skipped else None)
+    assert len(calls) == restarts and est.invalid == 30
+    k, _, _, _ = estimated(est)
+    np.testing.assert_array_less(np.abs(k / TRUE_K - 1.0), 0.02)
