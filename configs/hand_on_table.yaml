@@ -152,8 +152,9 @@ states:
   #          [Reach, OK, Touch], [Touch, OK, IdentifyPalm, Auto], [IdentifyPalm, OK, Balance, Auto]]"
   Identify:
     base: Excite
-  IdentifyPalm:
-    base: Excite
+  IdentifyPalm:                 # smaller than the soles' 15 / 10 mm: with it a stiff palm belief (x2, x3) rolled
+    base: Excite                #   the palm onto its edge mid-sway and its tilt estimates came out 10-12 % low
+    amplitude: [0.010, 0.007, 0.0]   # [m]
     cycles: 2
   Rigid:                        # rigid-contact baseline (feet only: the hand stays in the QP as a rigid contact)
     base: RigidStabilizer

@@ -139,5 +139,5 @@ def test_the_identification_sways_bring_the_belief_to_the_plant_before_the_push(
     for axis, k in (("normal", palm["Kfp"][2]), ("tilt_x", palm["Ktp"][0]), ("tilt_y", palm["Ktp"][1])):
         oracle = plant["RightHand"][axis]["oracle"]
         print(f"palm {axis}: belief {k:.0f}, plant {oracle:.0f}, pad {plant['RightHand'][axis]['pad']:.0f}")
-        assert k == pytest.approx(oracle, rel=0.15), axis  # measured -13 ... +5 % over six beliefs (benchmarks/README.md)
+        assert k == pytest.approx(oracle, rel=0.1), axis  # issue 13: within 10 % of the truth (the plant's)
     assert palm["Ktp"][0] < 0.2 * 1500.0  # the plant, not the pad: the belief left 4500 for the soft contact
