@@ -48,8 +48,8 @@ from fsm_balance.mechanics import Wrench, cop_margin
 from fsm_balance.sim.scene_info import PadInfo
 from fsm_balance.sim.simulator import Simulator
 
-AXES = {"normal": 2, "tilt_x": 3, "tilt_y": 4}  # index in (x, y, z, tilt_x, tilt_y, yaw)
-PAD_INDEX = {"normal": 2, "tilt_x": 3, "tilt_y": 4}  # the pad's joint gains (slide z, hinge x, hinge y)
+# index in (x, y, z, tilt_x, tilt_y, yaw), and in the pad's joint gains (slide x, y, z, hinge x, y, z)
+AXES = {"normal": 2, "tilt_x": 3, "tilt_y": 4}
 
 
 @dataclass(frozen=True)
@@ -172,7 +172,7 @@ def measure(ctl: Controller, fraction: float, levels: int, hold: float, average:
         for axis, index in AXES.items():
             half = tuple(ctl.module.surfaces[s].half_extents)
             probes = [probe(sim, state, s, axis, float(f), hold, average) for f in loads(sim, s, half, axis, fraction, levels)]
-            out[s][axis] = {"oracle": static_stiffness(probes, index), "pad": float(pad.stiffness[PAD_INDEX[axis]])}
+            out[s][axis] = {"oracle": static_stiffness(probes, index), "pad": float(pad.stiffness[index])}
     mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(m, d)
     return out
