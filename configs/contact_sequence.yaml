@@ -11,7 +11,6 @@ timestep: 0.005
 simulation:
   timestep: 0.001
   control_mode: position
-  contact_timeconst: 0.01       # [s] soft enough for palms to sit flat (see hand_on_table.yaml)
   noslip_iterations: 10         # no soft-contact creep (see hand_on_table.yaml): registered palms hold
 environment:
   floor: {type: pads, linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0}
@@ -21,11 +20,13 @@ environment:
       position: [0.05, 0.34, 0.3525]
       pad: {linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0}
       surfaces: {LeftRailTop: top}
+      contact_timeconst: 0.01   # [s] the palm-rail contact only: palms sit flat, soles stay stiff (see hand_on_table.yaml)
     RightRail:
       size: [0.60, 0.16, 0.705]
       position: [0.05, -0.34, 0.3525]
       pad: {linear_stiffness: 2.0e4, linear_damping: 500.0, angular_stiffness: 1500.0, angular_damping: 7.0}
       surfaces: {RightRailTop: top}
+      contact_timeconst: 0.01   # [s] the palm-rail contact only: palms sit flat, soles stay stiff (see hand_on_table.yaml)
 solver:
   # a stiffer posture keeps the free arm and the waist where they are: with the default (10, 1)
   # the QP swings the free arm to move the CoM, and the hand misses its rail

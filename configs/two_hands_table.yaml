@@ -11,7 +11,6 @@ timestep: 0.005
 simulation:
   timestep: 0.001
   control_mode: position
-  contact_timeconst: 0.01       # [s] palms sit flat on their pads (see hand_on_table.yaml)
   noslip_iterations: 10         # no soft-contact creep (see hand_on_table.yaml): registered palms hold
 environment:
   # Feet: table 5.3's pads. Table 4.2's feet (RF 3e4/4000/400/60, LF 2.5e4/3000/350/60) tilt by
@@ -24,11 +23,13 @@ environment:
       position: [0.05, 0.34, 0.3525]
       pad: {linear_stiffness: 1.0e4, linear_damping: 4000.0, angular_stiffness: 90.0, angular_damping: 30.0}   # table 4.2, LH
       surfaces: {LeftRailTop: top}
+      contact_timeconst: 0.01   # [s] the palm-rail contact only: palms sit flat, soles stay stiff (see hand_on_table.yaml)
     RightRail:
       size: [0.60, 0.16, 0.705]
       position: [0.05, -0.34, 0.3525]
       pad: {linear_stiffness: 2.0e4, linear_damping: 4000.0, angular_stiffness: 180.0, angular_damping: 30.0}  # table 4.2, RH
       surfaces: {RightRailTop: top}
+      contact_timeconst: 0.01   # [s] the palm-rail contact only: palms sit flat, soles stay stiff (see hand_on_table.yaml)
 solver:
   posture: {weight: 100.0, stiffness: 10.0}   # arms and waist stay put (see contact_sequence.yaml)
 contacts:
