@@ -12,10 +12,6 @@ from typing import Literal
 
 from fsm_balance.config.strict import check, non_negative, positive
 
-def _non_negative_or_none(value: float | None) -> str | None:
-    return None if value is None else non_negative(value)
-
-
 Axis = Literal["x", "y", "z", "tilt_x", "tilt_y", "yaw"]  # contact frame (compliance.estimator.AXES)
 
 
@@ -46,7 +42,7 @@ class EstimationConfig:
 
     cop_margin: float = field(default=0.01, metadata=check(non_negative))  # [m] CoP inside the sole edge
     min_force: float = field(default=20.0, metadata=check(non_negative))  # [N] normal force of a loaded contact
-    restart_margin: float | None = field(default=None, metadata=check(_non_negative_or_none))  # [m] see above
+    restart_margin: float | None = field(default=None, metadata=check(non_negative))  # [m] see above
     follow: tuple[Axis, ...] = ("z", "tilt_x", "tilt_y")
     confidence: float = field(default=0.05, metadata=check(positive))  # [-] std / value of a followed estimate
     threshold: float = field(default=0.1, metadata=check(positive))  # [-] |estimate − belief| / max(both) that moves the belief

@@ -130,7 +130,7 @@ class ContactEstimator:
         """
         if not valid:
             self.invalid += 1
-            self._interrupted = self._interrupted or (True if moved is None else moved)
+            self._interrupted = self._interrupted or moved is None or moved
             return np.zeros((6, 3), dtype=bool)
         if self._interrupted:
             self.axes.restart_contact()

@@ -67,9 +67,9 @@ class ScenarioConfig:
         if abs(ratio - round(ratio)) > 1e-6 or round(ratio) < 1:
             return [("timestep", f"the control period ({self.timestep} s) must be a multiple of simulation.timestep ({self.simulation.timestep} s)")]
         for oname, obj in self.environment.objects.items():
-            tc = obj.contact_timeconst
-            if tc is not None and tc < 2.0 * self.simulation.timestep:
-                return [("environment", f"objects.{oname}.contact_timeconst must be >= 2 * simulation.timestep ({2.0 * self.simulation.timestep:g} s) for a stable contact")]
+            message = self.simulation.unstable_timeconst(obj.contact_timeconst, "simulation.timestep")
+            if message:
+                return [("environment", f"objects.{oname}.contact_timeconst {message}")]
         if self.balance is not None and self.balance.enabled and self.balance.state is None:
             return [("balance", "name the balance's state definition: balance: {state: <a CompliantBalance state>}")]
         return []

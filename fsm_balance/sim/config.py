@@ -61,9 +61,14 @@ class SimulationConfig:
     noslip_iterations: int = field(default=0, metadata=check(non_negative))
 
     def __check__(self) -> list[tuple[str, str]]:
-        if self.contact_timeconst is not None and self.contact_timeconst < 2.0 * self.timestep:
-            return [("contact_timeconst", f"must be >= 2 * timestep ({2.0 * self.timestep:g} s) for a stable contact")]
-        return []
+        message = self.unstable_timeconst(self.contact_timeconst)
+        return [("contact_timeconst", message)] if message else []
+
+    def unstable_timeconst(self, timeconst: float | None, timestep_key: str = "timestep") -> str | None:
+        """Why a contact solref time constant [s] is unstable at this physics step (under 2 steps), else None."""
+        if timeconst is not None and timeconst < 2.0 * self.timestep:
+            return f"must be >= 2 * {timestep_key} ({2.0 * self.timestep:g} s) for a stable contact"
+        return None
 
     @property
     def solref_timeconst(self) -> float:
@@ -169,7 +174,7 @@ class ObjectConfig:
     # [s] MuJoCo solref time constant of the contacts with this object and its pad, which then
     # win over the robot's (geom priority); None: simulation.contact_timeconst. A table can be
     # soft enough for a palm to sit flat while the soles stay stiff on their pads.
-    contact_timeconst: float | None = field(default=None, metadata=check(_positive_or_none))
+    contact_timeconst: float | None = field(default=None, metadata=check(positive))
 
     def __check__(self) -> list[tuple[str, str]]:
         if self.pad is not None and self.pad.thickness >= self.size[2]:
