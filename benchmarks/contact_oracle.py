@@ -40,11 +40,12 @@ from pathlib import Path
 import mujoco
 import numpy as np
 
-from fsm_balance.compliance.so3 import theta
+from fsm_balance.balance.estimation import SurfaceSample, whole
+from fsm_balance.balance.estimation_config import EstimationConfig
+from fsm_balance.compliance.estimator import ContactSignals, contact_signals
 from fsm_balance.config.loader import load_scenario
 from fsm_balance.control.controller import Controller
 from fsm_balance.control.loop import Ending, run_controller
-from fsm_balance.mechanics import Wrench, cop_margin
 from fsm_balance.sim.scene_info import PadInfo
 from fsm_balance.sim.simulator import Simulator
 
@@ -67,15 +68,24 @@ def surface_pose(sim: Simulator, surface: str) -> tuple[np.ndarray, np.ndarray]:
     return sim.data.site_xmat[sid].reshape(3, 3).copy(), sim.data.site_xpos[sid].copy()
 
 
-def _signals(sim: Simulator, surface: str, R0: np.ndarray, p0: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def true_sample(sim: Simulator, surface: str, half_extents: tuple[float, float]) -> SurfaceSample:
+    """The estimator's sample of ``surface`` from MuJoCo's truth: the site's pose and twist, the
+    contact forces (world axes, about the surface origin)."""
     Rc, pc = surface_pose(sim, surface)
+    twist = np.zeros(6)  # [angular, linear], world axes
+    mujoco.mj_objectVelocity(sim.model, sim.data, mujoco.mjtObj.mjOBJ_SITE, sim.info.surface_sites[surface], twist, 0)
     w = sim.contact_wrench(surface)
-    R0c = R0.T @ Rc
-    deflection = np.concatenate([R0.T @ (pc - p0), theta(R0c)])
-    return deflection, np.concatenate([R0c @ w.force, R0c @ w.torque])
+    return SurfaceSample(Rc, pc, twist[3:], twist[:3], Rc @ w.force, Rc @ w.torque, half_extents)
 
 
-def probe(sim: Simulator, state: np.ndarray, surface: str, axis: str, load: float, hold: float, average: float) -> Probe:
+def _signals(sample: SurfaceSample, R0: np.ndarray, p0: np.ndarray) -> ContactSignals:
+    R = sample.rotation
+    return contact_signals(R, sample.position, sample.linear_velocity, sample.angular_velocity,
+                           R.T @ sample.force, R.T @ sample.moment, R0, p0)
+
+
+def probe(sim: Simulator, state: np.ndarray, surface: str, half_extents: tuple[float, float], axis: str, load: float,
+          hold: float, average: float) -> Probe:
     """Restore ``state``, load the surface's body along ``axis`` of R_0 by ``load``, settle, average."""
     m, d = sim.model, sim.data
     mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
@@ -95,9 +105,9 @@ def probe(sim: Simulator, state: np.ndarray, surface: str, axis: str, load: floa
     xs, ws = [], []
     for _ in range(n_avg):
         mujoco.mj_step(m, d)
-        x, w = _signals(sim, surface, R0, p0)
-        xs.append(x)
-        ws.append(w)
+        signals = _signals(true_sample(sim, surface, half_extents), R0, p0)
+        xs.append(signals.deflection)
+        ws.append(signals.wrench)
     d.xfrc_applied[:] = 0.0
     return Probe(load, np.mean(xs, axis=0), np.mean(ws, axis=0))
 
@@ -105,35 +115,29 @@ def probe(sim: Simulator, state: np.ndarray, surface: str, axis: str, load: floa
 class TruthRecorder:
     """Per tick, between ``start`` and ``stop`` [s]: each registered contact's true signals (module docstring)."""
 
-    def __init__(self, start: float, stop: float, min_force: float, margin: float) -> None:
-        self.start, self.stop = start, stop
-        self.min_force, self.margin = min_force, margin
+    def __init__(self, start: float, stop: float, gate: EstimationConfig) -> None:
+        self.start, self.stop, self.gate = start, stop, gate
         self.reference: dict[str, tuple[np.ndarray, np.ndarray]] = {}
-        self.rows: dict[str, list[tuple[np.ndarray, np.ndarray, np.ndarray]]] = {}
+        self.rows: dict[str, list[ContactSignals]] = {}
 
     def __call__(self, ctl: Controller) -> None:
         if not self.start <= ctl.time <= self.stop:
             return
-        sim = ctl.sim
         for contact in ctl.contacts.values():
             s = contact.robot_surface
-            half = tuple(ctl.module.surfaces[s].half_extents)
-            R0, p0 = self.reference.setdefault(s, surface_pose(sim, s))
-            x, w = _signals(sim, s, R0, p0)
-            if w[2] < self.min_force or cop_margin(Wrench(w[:3], w[3:]).cop(), half) < self.margin:
-                continue
-            twist = np.zeros(6)
-            mujoco.mj_objectVelocity(sim.model, sim.data, mujoco.mjtObj.mjOBJ_SITE, sim.info.surface_sites[s], twist, 0)
-            self.rows.setdefault(s, []).append((x, np.concatenate([R0.T @ twist[3:], R0.T @ twist[:3]]), w))
+            sample = true_sample(ctl.sim, s, tuple(ctl.module.surfaces[s].half_extents))
+            R0, p0 = self.reference.setdefault(s, (sample.rotation, sample.position))
+            if whole(sample, self.gate)[0]:  # the estimator's own gate
+                self.rows.setdefault(s, []).append(_signals(sample, R0, p0))
 
     def fit(self, surface: str, index: int) -> float | None:
         """k of y = k x + d ẋ + c on the axis (None: fewer than 50 valid samples)."""
         rows = self.rows[surface]
         if len(rows) < 50:
             return None
-        x = np.array([r[0][index] for r in rows])
-        xd = np.array([r[1][index] for r in rows])
-        y = -np.array([r[2][index] for r in rows])
+        x = np.array([r.deflection[index] for r in rows])
+        xd = np.array([r.rate[index] for r in rows])
+        y = -np.array([r.wrench[index] for r in rows])
         A = np.column_stack([x, xd, np.ones_like(x)])
         return float(np.linalg.lstsq(A, y, rcond=None)[0][0])
 
@@ -171,7 +175,8 @@ def measure(ctl: Controller, fraction: float, levels: int, hold: float, average:
         out[s] = {}
         for axis, index in AXES.items():
             half = tuple(ctl.module.surfaces[s].half_extents)
-            probes = [probe(sim, state, s, axis, float(f), hold, average) for f in loads(sim, s, half, axis, fraction, levels)]
+            probes = [probe(sim, state, s, half, axis, float(f), hold, average)
+                      for f in loads(sim, s, half, axis, fraction, levels)]
             out[s][axis] = {"oracle": static_stiffness(probes, index), "pad": float(pad.stiffness[index])}
     mujoco.mj_setState(m, d, state, mujoco.mjtState.mjSTATE_INTEGRATION)
     mujoco.mj_forward(m, d)
@@ -207,7 +212,8 @@ def main() -> None:
     p.add_argument("--json", type=Path, default=None)
     a = p.parse_args()
     ctl = Controller(load_scenario(a.config, a.set))
-    recorder = TruthRecorder(*a.fit, a.min_force, a.cop_margin) if a.fit is not None else None
+    gate = EstimationConfig(min_force=a.min_force, cop_margin=a.cop_margin)
+    recorder = TruthRecorder(*a.fit, gate) if a.fit is not None else None
     run_controller(ctl, Ending(a.at), recorder)
     estimates = ctl.balance.estimation.estimates() if ctl.balance is not None and ctl.balance.estimation is not None else {}
     result = measure(ctl, a.fraction, a.levels, a.hold, a.average)
